@@ -1,0 +1,63 @@
+"""The top-level scenario: one TOML file describes fleet, world, network and mission."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from gcs.config.base import StrictModel
+from gcs.config.flocking import FlockingConfig
+from gcs.config.network import LinkConfig, NetworkConfig
+from gcs.config.search import SearchConfig
+from gcs.config.vehicles import UavFleetConfig, UgvFleetConfig
+from gcs.config.world import WorldConfig
+
+
+class HomeConfig(StrictModel):
+    """Geodetic origin of the local NED frame every vehicle and planner uses."""
+
+    lat_deg: float = Field(47.397742, ge=-90.0, le=90.0)
+    lon_deg: float = Field(8.545594, ge=-180.0, le=180.0)
+    alt_m: float = 488.0
+
+
+class SimConfig(StrictModel):
+    """Simulation pacing: fixed physics step in simulated time, telemetry rates."""
+
+    physics_hz: float = Field(50.0, gt=0.0, le=1000.0)
+    telemetry_hz: float = Field(10.0, gt=0.0, le=200.0)
+    heartbeat_hz: float = Field(1.0, gt=0.0, le=50.0)
+
+
+class Scenario(StrictModel):
+    """A complete, validated scenario; the single source of configuration for every process."""
+
+    name: str
+    description: str = ""
+    mission: Literal["none", "flocking", "search"] = "none"
+    time_scale: float = Field(1.0, gt=0.0, le=1000.0)
+    duration_s: float = Field(300.0, gt=0.0)
+    seed: int = 0
+    home: HomeConfig = HomeConfig()
+    sim: SimConfig = SimConfig()
+    link: LinkConfig = LinkConfig()
+    network: NetworkConfig = NetworkConfig()
+    ugv: UgvFleetConfig = UgvFleetConfig()
+    uav: UavFleetConfig = UavFleetConfig()
+    flocking: FlockingConfig | None = None
+    search: SearchConfig | None = None
+    world: WorldConfig | None = None
+
+    @model_validator(mode="after")
+    def _mission_sections(self) -> Scenario:
+        if self.mission == "flocking" and self.flocking is None:
+            raise ValueError("mission 'flocking' needs a [flocking] section")
+        if self.mission == "search" and (self.search is None or self.world is None):
+            raise ValueError("mission 'search' needs [search] and [world] sections")
+        return self
+
+    @property
+    def vehicle_count(self) -> int:
+        """UGVs plus UAVs."""
+        return self.ugv.count + self.uav.count

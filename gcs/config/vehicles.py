@@ -1,0 +1,136 @@
+"""Fleet definition: how many UGVs and UAVs, their limits, airframes and initial states.
+
+Defaults are the paper's values (section 6.2.4); every physical quantity carries its unit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from gcs.config.base import StrictModel
+
+G_M_S2 = 9.8  # the chapter's g
+
+
+class ExplicitState(StrictModel):
+    """One vehicle's initial state in local NED about home (down < 0 is above ground)."""
+
+    pos_ned_m: tuple[float, float, float]
+    speed_m_s: float = Field(0.0, ge=0.0)
+    heading_deg: float = 0.0
+    flight_path_deg: float = 0.0
+
+
+class ExplicitSpawn(StrictModel):
+    """Initial states listed one by one (one per vehicle, in sysid order)."""
+
+    kind: Literal["explicit"] = "explicit"
+    states: list[ExplicitState]
+
+
+class RandomSpawn(StrictModel):
+    """Positions uniform in a disc, headings uniform, speeds uniform in [0, speed_max]."""
+
+    kind: Literal["random"] = "random"
+    center_ned_m: tuple[float, float] = (0.0, 0.0)
+    radius_m: float = Field(50.0, gt=0.0)
+    min_separation_m: float = Field(0.0, ge=0.0)
+    speed_min_m_s: float = Field(0.0, ge=0.0)
+    speed_max_m_s: float = Field(0.0, ge=0.0)
+    altitude_m: float = 0.0
+    seed: int = 0
+
+
+class GridSpawn(StrictModel):
+    """A square-ish grid; speeds and heading common to all (used for scale tests)."""
+
+    kind: Literal["grid"] = "grid"
+    center_ned_m: tuple[float, float] = (0.0, 0.0)
+    spacing_m: float = Field(10.0, gt=0.0)
+    speed_m_s: float = Field(0.0, ge=0.0)
+    heading_deg: float = 0.0
+    altitude_m: float = 0.0
+
+
+Spawn = Annotated[ExplicitSpawn | RandomSpawn | GridSpawn, Field(discriminator="kind")]
+
+
+class UgvFleetConfig(StrictModel):
+    """Ground rovers: double integrator (6.1) with acceleration and speed bounds (6.6)."""
+
+    count: int = Field(0, ge=0, le=5000)
+    sysid_base: int = Field(101, ge=1, le=255)
+    accel_max_m_s2: float = Field(10.0, gt=0.0)
+    speed_max_m_s: float = Field(40.0, gt=0.0)
+    spawn: Spawn = RandomSpawn()
+
+    @model_validator(mode="after")
+    def _explicit_count(self) -> UgvFleetConfig:
+        if isinstance(self.spawn, ExplicitSpawn) and len(self.spawn.states) != self.count:
+            raise ValueError(
+                f"spawn.states has {len(self.spawn.states)} entries but count is {self.count}"
+            )
+        return self
+
+
+class UavAirframe(StrictModel):
+    """3-DOF point mass (6.2) with drag (6.27) and the autopilot gains of (6.23).
+
+    Defaults: section 6.2.4. The chapter gives W and T_max in kilograms-force; we carry the
+    mass in kg and compute W = m g in newtons (erratum noted in DESIGN.md section 6).
+    """
+
+    mass_kg: float = Field(14400.0, gt=0.0)
+    thrust_max_n: float = Field(15000.0 * G_M_S2, gt=0.0)
+    wing_area_m2: float = Field(30.0, gt=0.0)
+    cd0: float = Field(0.02, ge=0.0)
+    k_induced: float = Field(0.1, ge=0.0)
+    air_density_kg_m3: float = Field(1.25, gt=0.0)
+    load_factor_max: float = Field(7.0, gt=1.0)
+    bank_max_deg: float = Field(80.0, gt=0.0, lt=90.0)
+    flight_path_max_deg: float = Field(20.0, gt=0.0, lt=90.0)
+    v_min_m_s: float = Field(100.0, gt=0.0)
+    v_max_m_s: float = Field(200.0, gt=0.0)
+    omega_v_1_s: float = Field(1.0, gt=0.0)
+    omega_gamma_1_s: float = Field(0.2, gt=0.0)
+    omega_chi_1_s: float = Field(1.0, gt=0.0)
+    chi_rate_max_rad_s: float = Field(math.pi / 9, gt=0.0)
+    gamma_rate_max_rad_s: float = Field(math.pi / 9, gt=0.0)
+    cruise_alt_m: float = Field(1000.0, ge=0.0)
+    max_alt_m: float = Field(10000.0, gt=0.0)
+    endurance_s: float | None = Field(None, gt=0.0)
+    turn_radius_min_m: float | None = Field(None, gt=0.0)
+
+    @model_validator(mode="after")
+    def _speeds(self) -> UavAirframe:
+        if self.v_max_m_s <= self.v_min_m_s:
+            raise ValueError(
+                f"v_max_m_s ({self.v_max_m_s}) must exceed v_min_m_s ({self.v_min_m_s})"
+            )
+        return self
+
+    @property
+    def weight_n(self) -> float:
+        """W in newtons (the chapter's W)."""
+        return self.mass_kg * G_M_S2
+
+
+class UavFleetConfig(StrictModel):
+    """Fixed-wing UAVs (they cannot hover: with no command they loiter)."""
+
+    count: int = Field(0, ge=0, le=5000)
+    sysid_base: int = Field(1, ge=1, le=255)
+    airframe: UavAirframe = UavAirframe()
+    spawn: Spawn = RandomSpawn(speed_min_m_s=100.0, speed_max_m_s=150.0, altitude_m=1000.0)
+    loiter_radius_m: float = Field(400.0, gt=0.0)
+
+    @model_validator(mode="after")
+    def _explicit_count(self) -> UavFleetConfig:
+        if isinstance(self.spawn, ExplicitSpawn) and len(self.spawn.states) != self.count:
+            raise ValueError(
+                f"spawn.states has {len(self.spawn.states)} entries but count is {self.count}"
+            )
+        return self
