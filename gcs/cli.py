@@ -1,0 +1,57 @@
+"""`swarmgcs` command line: one entry point, one subcommand per job (DESIGN.md section 5).
+
+Subcommand modules are imported lazily so `swarmgcs sim` never pays for FastAPI or viser.
+Any ScenarioError ends the process with one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Callable, Sequence
+
+from gcs.config import ScenarioError
+
+# name -> (module, add-arguments function, run function, help)
+_COMMANDS: dict[str, tuple[str, str, str, str]] = {
+    "sim": ("vehicles_sim.cli", "add_sim_arguments", "run_sim", "run the simulated fleet of a scenario"),
+}
+
+
+def register(name: str, module: str, add_args: str, run: str, help_text: str) -> None:
+    """Add a subcommand backed by `module.add_args(parser)` and `module.run(args) -> int`."""
+    _COMMANDS[name] = (module, add_args, run, help_text)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser (imports each subcommand's module to let it declare its own options)."""
+    parser = argparse.ArgumentParser(
+        prog="swarmgcs",
+        description="MAVLink ground-control station and simulator for cooperative UAV/UGV teams.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (module, add_args, run, help_text) in _COMMANDS.items():
+        mod = importlib.import_module(module)
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        getattr(mod, add_args)(p)
+        p.set_defaults(_run=getattr(mod, run))
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse, dispatch, and turn scenario errors into exit code 2."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    run: Callable[[argparse.Namespace], int] = args._run
+    try:
+        return int(run(args) or 0)
+    except ScenarioError as exc:
+        print(f"swarmgcs: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
