@@ -15,7 +15,12 @@ from gcs.config import ScenarioError
 
 # name -> (module, add-arguments function, run function, help)
 _COMMANDS: dict[str, tuple[str, str, str, str]] = {
-    "sim": ("vehicles_sim.cli", "add_sim_arguments", "run_sim", "run the simulated fleet of a scenario"),
+    "sim": (
+        "vehicles_sim.cli",
+        "add_sim_arguments",
+        "run_sim",
+        "run the simulated fleet of a scenario",
+    ),
 }
 
 
