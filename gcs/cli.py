@@ -15,12 +15,8 @@ from gcs.config import ScenarioError
 
 # name -> (module, add-arguments function, run function, help)
 _COMMANDS: dict[str, tuple[str, str, str, str]] = {
-    "sim": (
-        "vehicles_sim.cli",
-        "add_sim_arguments",
-        "run_sim",
-        "run the simulated fleet of a scenario",
-    ),
+    "sim": ("vehicles_sim.cli", "add_sim_arguments", "run_sim", "run a scenario's simulated fleet"),
+    "gcs": ("gcs.services.app", "add_gcs_arguments", "run_gcs", "run the control center"),
 }
 
 
@@ -29,16 +25,18 @@ def register(name: str, module: str, add_args: str, run: str, help_text: str) ->
     _COMMANDS[name] = (module, add_args, run, help_text)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full parser (imports each subcommand's module to let it declare its own options)."""
+def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only the selected subcommand's module is imported (it declares its options)."""
     parser = argparse.ArgumentParser(
         prog="swarmgcs",
         description="MAVLink ground-control station and simulator for cooperative UAV/UGV teams.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module, add_args, run, help_text) in _COMMANDS.items():
-        mod = importlib.import_module(module)
         p = sub.add_parser(name, help=help_text, description=help_text)
+        if name != selected:
+            continue
+        mod = importlib.import_module(module)
         getattr(mod, add_args)(p)
         p.set_defaults(_run=getattr(mod, run))
     return parser
@@ -46,7 +44,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse, dispatch, and turn scenario errors into exit code 2."""
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    selected = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(selected)
     args = parser.parse_args(argv)
     run: Callable[[argparse.Namespace], int] = args._run
     try:

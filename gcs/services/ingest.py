@@ -28,8 +28,8 @@ UAV_TYPES = frozenset(
         mav.MAV_TYPE_QUADROTOR,
         mav.MAV_TYPE_HEXAROTOR,
         mav.MAV_TYPE_OCTOROTOR,
-        mav.MAV_TYPE_VTOL_FIXEDROTOR,
-        mav.MAV_TYPE_VTOL_TAILSITTER_QUADROTOR,
+        mav.MAV_TYPE_VTOL_QUADROTOR,
+        mav.MAV_TYPE_VTOL_TILTROTOR,
         mav.MAV_TYPE_HELICOPTER,
     }
 )
