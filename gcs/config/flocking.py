@@ -1,7 +1,9 @@
 """Section 6.2 mission parameters: UGV flocking by RHC, the virtual leader, UAV guidance.
 
 Defaults are section 6.2.4's values, except where DESIGN.md section 6 records an erratum
-(epsilon > 0 instead of the degenerate xi = 0).
+(epsilon > 0 instead of the degenerate xi = 0). Fields the chapter does not give (cost weights,
+smoothing scales, APF gains, guidance gains) were chosen by measurement with the direct engine;
+`bench/flocking_compare.py` reproduces the numbers behind each choice.
 """
 
 from __future__ import annotations
@@ -9,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from gcs.config.base import StrictModel
 
@@ -26,6 +28,41 @@ class PsoConfig(StrictModel):
     c2: float = Field(0.5, ge=0.0)
 
 
+class GradientConfig(StrictModel):
+    """L-BFGS-B on the analytic gradient of the RHC cost (warm-started from the last plan)."""
+
+    max_iterations: int = Field(40, ge=1)
+    tolerance: float = Field(1e-6, gt=0.0)
+
+
+class MemeticConfig(StrictModel):
+    """PSO seeded with the shifted previous plan and the gradient solution, gbest polished.
+
+    `particles`/`iterations` default to fewer than the literal PSO because the swarm starts
+    around two good points; `polish_iterations` L-BFGS-B steps refine the final gbest.
+    """
+
+    particles: int = Field(12, ge=3)
+    iterations: int = Field(15, ge=1)
+    spread: float = Field(0.5, gt=0.0)
+    polish_iterations: int = Field(15, ge=0)
+
+
+class ApfConfig(StrictModel):
+    """Olfati-Saber algorithm 2 gains (the chapter gives none, DESIGN.md section 6).
+
+    u_i = sum phi_alpha n_ij + consensus_gain sum a_ij (v_j - v_i)
+          - c1 sigma_1(r_i - r_vl) - c2 (v_i - v_vl)   (+ barrier gradient, like the RHC).
+    The law is applied as a zero-order hold at the control period, as the RHC is.
+    """
+
+    c1: float = Field(1.0, ge=0.0)
+    c2: float = Field(0.6, ge=0.0)
+    consensus_gain: float = Field(0.3, ge=0.0)
+    potential_gain: float = Field(1.0, ge=0.0)
+    barrier: bool = True
+
+
 class LeaderLeg(StrictModel):
     """One leg of the virtual leader's planned path: hold a turn rate for a duration."""
 
@@ -35,7 +72,10 @@ class LeaderLeg(StrictModel):
 
 
 class LeaderConfig(StrictModel):
-    """The virtual leader: the control center's instruction to the flock."""
+    """The virtual leader: the control center's instruction to the flock.
+
+    The path is `legs` in order, then straight on at the last heading and speed.
+    """
 
     start_ned_m: tuple[float, float] = (1020.0, 1020.0)
     speed_m_s: float = Field(25.0, ge=0.0)
@@ -44,7 +84,12 @@ class LeaderConfig(StrictModel):
 
 
 class UavGuidanceConfig(StrictModel):
-    """Velocity-vector guidance of the UAVs over the UGV centre (6.28, 6.29)."""
+    """Velocity-vector guidance of the UAVs over the UGV centre (6.28, 6.29).
+
+    Erratum (6.29): c_a = c_a_max exp(-max(0, d_cpa - d_avoid) / sigma_a) in (0, 1), with
+    d_cpa the predicted closest-approach distance within `lookahead_s`, so the weight grows
+    as the distance falls toward d_avoid and reacts seconds ahead at 100-200 m/s.
+    """
 
     omega_circle_rad_s: float = Field(math.pi / 12, gt=0.0)
     d_avoid_m: float = Field(30.0, gt=0.0)
@@ -52,10 +97,22 @@ class UavGuidanceConfig(StrictModel):
     altitude_base_m: float = Field(1000.0, ge=0.0)
     altitude_layer_m: float = Field(100.0, ge=0.0)
     rate_hz: float = Field(10.0, gt=0.0)
+    lookahead_s: float = Field(10.0, ge=0.0)
+    c_a_max: float = Field(0.9, gt=0.0, lt=1.0)
+    circle_speed_m_s: float | None = Field(None, gt=0.0)
+    goto_speed_increase_m_s: float = Field(10.0, ge=0.0)
+    radial_gain: float = Field(1.5, gt=0.0)
+    altitude_time_constant_s: float = Field(10.0, gt=0.0)
 
 
 class FlockingConfig(StrictModel):
-    """UGV flocking RHC (6.6, 6.17-6.21) and its optimizer choice."""
+    """UGV flocking RHC (6.6, 6.17-6.21) and its optimizer choice.
+
+    Cost weights beyond the chapter's c1, c2: `consensus_weight`, the smoothing scales (None =
+    squared norm, a value s = pseudo-Huber, quadratic below s and s*|e| beyond, i.e. the
+    chapter's plain norm with a bounded pull), `effort_weight`, and penalties for the bounds
+    of 6.6 and for the barrier below `safety_distance_m`.
+    """
 
     optimizer: Literal["pso", "gradient", "memetic", "apf"] = "gradient"
     d_m: float = Field(15.0, gt=0.0)
@@ -72,11 +129,51 @@ class FlockingConfig(StrictModel):
     safety_distance_m: float = Field(7.5, ge=0.0)
     n_tau: int = Field(3, ge=1)
     delay_compensation: bool = True
+    samples_per_step: int = Field(2, ge=1, le=20)
+    consensus_weight: float = Field(1.0, ge=0.0)
+    consensus_scale_m_s: float | None = Field(None, gt=0.0)
+    follow_position_scale_m: float | None = Field(None, gt=0.0)
+    follow_velocity_scale_m_s: float | None = Field(None, gt=0.0)
+    effort_weight: float = Field(0.01, ge=0.0)
+    speed_penalty_weight: float = Field(10.0, ge=0.0)
+    accel_penalty_weight: float = Field(10.0, ge=0.0)
+    barrier_weight: float = Field(100.0, ge=0.0)
+    pair_margin_m: float = Field(10.0, ge=0.0)
+    assumed_downlink_delay_s: float = Field(0.0, ge=0.0)
     pso: PsoConfig = PsoConfig()
+    gradient: GradientConfig = GradientConfig()
+    memetic: MemeticConfig = MemeticConfig()
+    apf: ApfConfig = ApfConfig()
     leader: LeaderConfig = LeaderConfig()
     uav: UavGuidanceConfig = UavGuidanceConfig()
+
+    @model_validator(mode="after")
+    def _horizons(self) -> FlockingConfig:
+        if self.control_horizon_s > self.horizon_s:
+            raise ValueError(
+                f"control_horizon_s ({self.control_horizon_s}) must not exceed "
+                f"horizon_s ({self.horizon_s})"
+            )
+        steps = self.horizon_s / self.period_s
+        if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
+            raise ValueError(
+                f"horizon_s ({self.horizon_s}) must be a whole number of period_s ({self.period_s})"
+            )
+        return self
 
     @property
     def range_m(self) -> float:
         """R_ugv, the neighbourhood radius."""
         return self.range_factor * self.d_m
+
+    @property
+    def horizon_steps(self) -> int:
+        """K = Tp / delta: piecewise-constant acceleration blocks the RHC optimizes."""
+        return round(self.horizon_s / self.period_s)
+
+    @property
+    def sequence_length(self) -> int:
+        """Elements sent per UGV: the horizon, extended to cover n_tau periods of delay."""
+        if not self.delay_compensation:
+            return self.horizon_steps
+        return max(self.horizon_steps, self.n_tau + 1)

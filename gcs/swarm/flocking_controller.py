@@ -1,0 +1,247 @@
+"""The flocking mission's decisions, with no I/O: used by the direct engine and the MAVLink
+planner loop alike.
+
+Every period T = delta the control center
+1. merges the UGV reports into its status buffer (6.2.5.1: newest per UGV by vehicle stamp);
+2. with delay compensation, carries each UGV's state from its stamp to now by replaying the
+   plans it was sent through a replica of its input buffer (else uses the states as received);
+3. plans the horizon (RHC with the configured optimizer, or the APF baseline) against the
+   virtual leader's *planned path*, warm-started from the previous plan;
+4. returns, per UGV, the whole sequence (t0, dt, L accelerations; L covers n_tau periods of
+   delay, 6.2.5.2) and the group centre to broadcast to the UAVs (6.2.5.3).
+UAV guidance (6.28) is a separate call so it can run at its own rate, on the control center or
+on each UAV with its own centre buffer.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gcs.config.flocking import FlockingConfig
+from gcs.config.vehicles import UavFleetConfig, UgvFleetConfig
+from gcs.swarm.apf import ApfPlanner
+from gcs.swarm.delay_buffers import (
+    FleetInputBuffer,
+    StatusBuffer,
+    UgvCentre,
+    UgvStatus,
+    predict_to,
+)
+from gcs.swarm.leader import LeaderPath
+from gcs.swarm.rhc_flocking import RhcPlanner, shift_plan
+from gcs.swarm.uav_guidance import GuidanceParams, UavCommand, guide_uavs
+
+Array = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class UgvPlan:
+    """One control step's output. acc_ne_m_s2[k, l] is UGV ids[k]'s element l, valid on
+    [t0_s + l dt_s, t0_s + (l + 1) dt_s) of vehicle time."""
+
+    plan_id: int
+    t0_s: float
+    dt_s: float
+    ids: IntArray
+    acc_ne_m_s2: Array
+    centre: UgvCentre
+    predicted_pos_ne_m: Array
+    predicted_vel_ne_m_s: Array
+    leader_pos_ne_m: Array
+    leader_vel_ne_m_s: Array
+    cost: float
+    optimizer: str
+    compute_s: float
+
+
+@dataclass(frozen=True)
+class UavStates:
+    """UAV ids (M,) and states (M, 6) [v, gamma, chi, north, east, down]."""
+
+    ids: IntArray
+    state: Array
+
+    def __post_init__(self) -> None:
+        if np.shape(self.state) != (len(self.ids), 6):
+            raise ValueError(
+                f"UavStates.state must be ({len(self.ids)}, 6), got {np.shape(self.state)}"
+            )
+
+
+class FlockingController:
+    """Plans the UGVs and guides the UAVs; deterministic for a seed."""
+
+    def __init__(
+        self, cfg: FlockingConfig, ugv: UgvFleetConfig, uav: UavFleetConfig, seed: int
+    ) -> None:
+        self.cfg = cfg
+        self.ugv_cfg = ugv
+        self.accel_max_m_s2 = ugv.accel_max_m_s2
+        self.speed_max_m_s = ugv.speed_max_m_s
+        self.leader = LeaderPath.from_config(cfg.leader)
+        self.guidance = GuidanceParams.from_config(cfg.uav, uav.airframe)
+        self.planner: RhcPlanner | ApfPlanner
+        if cfg.optimizer == "apf":
+            self.planner = ApfPlanner(cfg, ugv.accel_max_m_s2, ugv.speed_max_m_s)
+        else:
+            self.planner = RhcPlanner(cfg, ugv.accel_max_m_s2, ugv.speed_max_m_s, seed)
+        self.status = StatusBuffer()
+        self.plan_id = 0
+        self._last: UgvPlan | None = None
+        self._replica: FleetInputBuffer | None = None
+        self._replica_ids: IntArray = np.zeros(0, dtype=np.int64)
+
+    @property
+    def last_plan(self) -> UgvPlan | None:
+        """The most recent plan (None before the first)."""
+        return self._last
+
+    def leader_state(self, t_s: float | Array) -> tuple[Array, Array]:
+        """The virtual leader's planned position and velocity at t_s."""
+        return self.leader.state(t_s)
+
+    def plan_ugvs(self, now_s: float, status: UgvStatus | None = None) -> UgvPlan:
+        """One control step at now_s for every UGV the status buffer holds (or `status` lists)."""
+        started = time.perf_counter()
+        if status is not None:
+            self.status.update(status)
+        ids = None if status is None else np.asarray(status.ids, dtype=np.int64)
+        held = self.status.snapshot(ids)
+        if len(held.ids) == 0:
+            raise ValueError("plan_ugvs needs at least one UGV status")
+        replica = self._replica_for(held.ids)
+        if self.cfg.delay_compensation:
+            pos, vel = predict_to(held, now_s, replica, self.accel_max_m_s2, self.speed_max_m_s)
+        else:
+            pos, vel = held.pos_ne_m.copy(), held.vel_ne_m_s.copy()
+
+        def leader(t_rel: Array) -> tuple[Array, Array]:
+            return self.leader.state(now_s + np.asarray(t_rel))
+
+        length = self.cfg.sequence_length
+        if isinstance(self.planner, ApfPlanner):
+            res = self.planner.plan(pos, vel, leader, steps=length)
+            acc = res.acc_ne_m_s2
+        else:
+            res = self.planner.plan(pos, vel, leader, warm_start=self._warm_start(now_s, held.ids))
+            acc = self._extend(res.acc_ne_m_s2, now_s, length)
+        self.plan_id += 1
+        acc_by_ugv = np.ascontiguousarray(np.swapaxes(acc, 0, 1))  # (N, L, 2)
+        for row in range(len(held.ids)):
+            replica.push(
+                row,
+                self.plan_id,
+                now_s,
+                self.cfg.period_s,
+                acc_by_ugv[row],
+                available_s=now_s + self.cfg.assumed_downlink_delay_s,
+            )
+        lp, lv = self.leader.state(now_s)
+        centre = UgvCentre(pos.mean(axis=0), vel.mean(axis=0), float(now_s))
+        plan = UgvPlan(
+            plan_id=self.plan_id,
+            t0_s=float(now_s),
+            dt_s=self.cfg.period_s,
+            ids=held.ids.copy(),
+            acc_ne_m_s2=acc_by_ugv,
+            centre=centre,
+            predicted_pos_ne_m=pos,
+            predicted_vel_ne_m_s=vel,
+            leader_pos_ne_m=np.asarray(lp),
+            leader_vel_ne_m_s=np.asarray(lv),
+            cost=res.cost,
+            optimizer=res.optimizer,
+            compute_s=time.perf_counter() - started,
+        )
+        self._last = plan
+        return plan
+
+    def guide_uavs(
+        self,
+        now_s: float,
+        uavs: UavStates,
+        centre: UgvCentre | Sequence[UgvCentre | None] | None,
+    ) -> UavCommand:
+        """Velocity-vector commands for the UAVs given the centre each one knows.
+
+        With delay compensation the centre is extrapolated from its stamp to now (6.2.5.3);
+        otherwise it is used as received. A UAV with no centre holds its course.
+        """
+        m = len(uavs.ids)
+        centres = [centre] * m if centre is None or isinstance(centre, UgvCentre) else list(centre)
+        if len(centres) != m:
+            raise ValueError(f"guide_uavs got {len(centres)} centres for {m} UAVs")
+        cp = np.zeros((m, 2))
+        cv = np.zeros((m, 2))
+        known = np.ones(m, dtype=bool)
+        for k, c in enumerate(centres):
+            if c is None:
+                known[k] = False
+                continue
+            if self.cfg.delay_compensation:
+                cp[k], cv[k] = c.predict(now_s)
+            else:
+                cp[k], cv[k] = c.pos_ne_m, c.vel_ne_m_s
+        # Unknown centre: aim the guidance at a point far ahead on the current course.
+        state = np.asarray(uavs.state, dtype=float)
+        ahead = 10.0 * self.guidance.r_circle_m
+        cp[~known] = state[~known, 3:5] + ahead * np.stack(
+            [np.cos(state[~known, 2]), np.sin(state[~known, 2])], axis=-1
+        )
+        return guide_uavs(state, cp, cv, self.guidance, priority=np.asarray(uavs.ids))
+
+    def _replica_for(self, ids: IntArray) -> FleetInputBuffer:
+        """The control center's model of the UGVs' input buffers, rebuilt if the fleet changed."""
+        if self._replica is None or not np.array_equal(ids, self._replica_ids):
+            old, old_ids = self._replica, self._replica_ids
+            mode = "timed" if self.cfg.delay_compensation else "first"
+            length = max(self.cfg.sequence_length, self.cfg.horizon_steps)
+            new = FleetInputBuffer(len(ids), self.cfg.n_tau, length, mode)
+            if old is not None:
+                where = {int(u): r for r, u in enumerate(old_ids)}
+                for row, uid in enumerate(ids):
+                    r = where.get(int(uid))
+                    if r is not None:
+                        new.plan_id[row] = old.plan_id[r]
+                        new.t0_s[row] = old.t0_s[r]
+                        new.dt_s[row] = old.dt_s[r]
+                        new.length[row] = old.length[r]
+                        new.acc[row] = old.acc[r]
+                        new.available_s[row] = old.available_s[r]
+            self._replica, self._replica_ids = new, ids.copy()
+        return self._replica
+
+    def _warm_start(self, now_s: float, ids: IntArray) -> Array | None:
+        """The previous plan, mapped by UGV id and shifted to now (zeros for new UGVs)."""
+        last = self._last
+        if last is None:
+            return None
+        k = self.cfg.horizon_steps
+        blocks = round((now_s - last.t0_s) / last.dt_s)
+        prev = np.swapaxes(last.acc_ne_m_s2[:, :k], 0, 1)  # (K, N_prev, 2)
+        prev = shift_plan(prev, blocks)
+        where = {int(u): r for r, u in enumerate(last.ids)}
+        out = np.zeros((k, len(ids), 2))
+        for row, uid in enumerate(ids):
+            r = where.get(int(uid))
+            if r is not None:
+                out[:, row] = prev[:, r]
+        return out
+
+    def _extend(self, acc: Array, now_s: float, length: int) -> Array:
+        """Pad an optimized horizon (K, N, 2) to `length` elements with the leader's own
+        acceleration (feed-forward: the flock keeps turning with the leader while a late plan
+        is awaited)."""
+        k = acc.shape[0]
+        if length <= k:
+            return acc[:length]
+        t = now_s + self.cfg.period_s * (np.arange(k, length) + 0.5)
+        lead = self.leader.acceleration(t)  # (L - K, 2)
+        pad = np.broadcast_to(lead[:, None, :], (length - k, acc.shape[1], 2))
+        return np.concatenate([acc, pad], axis=0)
