@@ -24,6 +24,13 @@ def new_codec(src_system: int, src_component: int) -> dialect.MAVLink:
     return mav
 
 
+def pack(mav: dialect.MAVLink, msg: MAVLinkMessage) -> bytes:
+    """Encode one frame and advance the sequence number (pymavlink only does that in send())."""
+    data = bytes(msg.pack(mav))
+    mav.seq = (mav.seq + 1) % 256
+    return data
+
+
 def enable_signing(
     mav: dialect.MAVLink,
     key: bytes,

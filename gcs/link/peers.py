@@ -11,8 +11,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from gcs.link.codec import MAVLink, MAVLinkMessage, enable_signing, new_codec
+from gcs.link.codec import MAVLink, MAVLinkMessage, enable_signing, new_codec, pack
 from gcs.link.dialect import swarmgcs as dialect
+from gcs.link.fastdecode import decode_fast
 from gcs.link.transport import Address
 
 _V2 = 0xFD
@@ -84,7 +85,7 @@ class PeerCodecs:
             expected = data[1] + 12 + (13 if flags & _SIGNED else 0)
             if expected == n and not (flags & ~_SIGNED):
                 try:
-                    msg = mav.decode(bytearray(data))
+                    msg = decode_fast(mav, data) or mav.decode(bytearray(data))
                 except Exception as exc:  # MAVError, struct.error, anything hostile bytes cause
                     self._count_bad(str(exc))
                     return []
@@ -124,4 +125,4 @@ class PeerCodecs:
 
     def pack(self, msg: MAVLinkMessage, addr: Address) -> bytes:
         """Encode for one peer (its own sequence numbers and signing stream)."""
-        return bytes(msg.pack(self.codec(addr)))
+        return pack(self.codec(addr), msg)

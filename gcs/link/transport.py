@@ -10,6 +10,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import socket
 from collections.abc import Callable
 from typing import Protocol
 
@@ -32,24 +33,14 @@ class Transport(Protocol):
     def local_address(self) -> Address: ...
 
 
-class _UdpProtocol(asyncio.DatagramProtocol):
-    def __init__(self, owner: UdpTransport) -> None:
-        self.owner = owner
-
-    def datagram_received(self, data: bytes, addr: tuple) -> None:
-        try:
-            self.owner.handler(self.owner.link_id, data, (addr[0], addr[1]))
-        except Exception:  # a bad datagram must never take the link down
-            self.owner.handler_errors += 1
-            log.exception("link %d: handler failed on a datagram from %s", self.owner.link_id, addr)
-
-    def error_received(self, exc: Exception) -> None:
-        # ICMP port unreachable from a vehicle that went away: expected, count it.
-        self.owner.send_errors += 1
-
-
 class UdpTransport:
-    """One asyncio UDP socket bound to host:port (127.0.0.1 unless configured otherwise)."""
+    """One non-blocking UDP socket bound to host:port (127.0.0.1 unless configured otherwise).
+
+    Reads are drained in batches from one selector callback (asyncio's datagram transport does
+    one recvfrom per loop iteration, which caps a Python process near 40k datagrams/s).
+    """
+
+    BATCH = 512
 
     def __init__(self, link_id: int, handler: DatagramHandler) -> None:
         self.link_id = link_id
@@ -57,46 +48,76 @@ class UdpTransport:
         self.handler_errors = 0
         self.send_errors = 0
         self.sent = 0
-        self._transport: asyncio.DatagramTransport | None = None
+        self.received = 0
+        self._sock: socket.socket | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
 
     async def open(self, host: str, port: int) -> UdpTransport:
         """Bind; port 0 picks a free port (read it back from local_address)."""
-        loop = asyncio.get_running_loop()
-        transport, _ = await loop.create_datagram_endpoint(
-            lambda: _UdpProtocol(self), local_addr=(host, port)
-        )
-        self._transport = transport  # type: ignore[assignment]
-        sock = transport.get_extra_info("socket")
-        if sock is not None:
-            import socket
-
-            for opt in (socket.SO_RCVBUF, socket.SO_SNDBUF):
-                with contextlib.suppress(OSError):
-                    sock.setsockopt(socket.SOL_SOCKET, opt, 4 * 1024 * 1024)
+        self._loop = asyncio.get_running_loop()
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        for opt in (socket.SO_RCVBUF, socket.SO_SNDBUF):
+            with contextlib.suppress(OSError):
+                sock.setsockopt(socket.SOL_SOCKET, opt, 8 * 1024 * 1024)
+        # root may exceed net.core.rmem_max: a deeper queue absorbs telemetry bursts
+        force = getattr(socket, "SO_RCVBUFFORCE", None)
+        if force is not None:
+            with contextlib.suppress(OSError):
+                sock.setsockopt(socket.SOL_SOCKET, force, 8 * 1024 * 1024)
+        sock.setblocking(False)
+        try:
+            sock.bind((host, port))
+        except OSError:
+            sock.close()
+            raise
+        self._sock = sock
+        self._loop.add_reader(sock.fileno(), self._drain)
         return self
 
+    def _drain(self) -> None:
+        sock = self._sock
+        if sock is None:
+            return
+        handler, link = self.handler, self.link_id
+        for _ in range(self.BATCH):
+            try:
+                data, addr = sock.recvfrom(65535)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:  # ICMP port unreachable from a vehicle that went away
+                self.send_errors += 1
+                continue
+            self.received += 1
+            try:
+                handler(link, data, (addr[0], addr[1]))
+            except Exception:  # a bad datagram must never take the link down
+                self.handler_errors += 1
+                log.exception("link %d: handler failed on a datagram from %s", link, addr)
+
     def send(self, data: bytes, addr: Address) -> None:
-        """Fire and forget; OS errors are counted, never raised."""
-        if self._transport is None:
+        """Fire and forget; OS errors (full buffer, unreachable) are counted, never raised."""
+        if self._sock is None:
             return
         try:
-            self._transport.sendto(data, addr)
+            self._sock.sendto(data, addr)
             self.sent += 1
         except OSError:
             self.send_errors += 1
 
     def close(self) -> None:
         """Release the socket."""
-        if self._transport is not None:
-            self._transport.close()
-            self._transport = None
+        if self._sock is not None:
+            if self._loop is not None and not self._loop.is_closed():
+                self._loop.remove_reader(self._sock.fileno())
+            self._sock.close()
+            self._sock = None
 
     @property
     def local_address(self) -> Address:
         """(host, port) actually bound."""
-        if self._transport is None:
+        if self._sock is None:
             raise RuntimeError("transport not open")
-        host, port = self._transport.get_extra_info("sockname")[:2]
+        host, port = self._sock.getsockname()[:2]
         return host, port
 
 
