@@ -1,0 +1,237 @@
+"""Missions on the live fleet: create from a scenario, start/pause/resume/abort, observe.
+
+A mission is a record (state machine in gcs.domain.mission) plus a program: the planner loop
+for its kind (flocking, search, or hold) running on the control center. Only one mission runs
+at a time because the vehicles are shared. Programs expose what the API and dashboard show:
+map layers, detections, metrics, and an overlay (leader, group centre, planned tracks).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import importlib
+import itertools
+import logging
+from collections.abc import Callable
+from typing import Any, Protocol
+
+import numpy as np
+
+from gcs.config.scenario import Scenario
+from gcs.domain.mission import IllegalTransitionError, MissionRecord, MissionState
+from gcs.services.control_center import ControlCenter
+
+log = logging.getLogger(__name__)
+
+
+class MissionProgram(Protocol):
+    """The planner loop of one mission kind."""
+
+    kind: str
+
+    async def run(self) -> str:
+        """Fly the mission; return the completion reason (raise to fail)."""
+        ...
+
+    async def pause(self) -> None:
+        """Hold the vehicles where they are (UGVs stop, UAVs loiter)."""
+        ...
+
+    async def resume(self) -> None:
+        """Continue after a pause."""
+        ...
+
+    async def abort(self) -> None:
+        """Leave the vehicles safe (hold/loiter) after the loop is cancelled."""
+        ...
+
+    def layers(self) -> dict[str, np.ndarray]:
+        """Map layers by name (search: probability, certainty, hormone)."""
+        ...
+
+    def detections(self) -> list[dict[str, Any]]:
+        """What the mission believes it found."""
+        ...
+
+    def metrics(self) -> dict[str, Any]:
+        """{'summary': {...}, 'series': {...}} so far."""
+        ...
+
+    def overlay(self) -> dict[str, Any]:
+        """Extra geometry for the map (leader, centre, planned tracks)."""
+        ...
+
+
+ProgramFactory = Callable[[Scenario, ControlCenter, int], MissionProgram]
+
+PROGRAMS: dict[str, str] = {
+    "flocking": "gcs.services.flocking_program:FlockingProgram",
+    "search": "gcs.services.search_program:SearchProgram",
+    "none": "gcs.services.hold_program:HoldProgram",
+}
+
+
+def default_program(scenario: Scenario, cc: ControlCenter, seed: int) -> MissionProgram:
+    """The program class registered for the scenario's mission kind."""
+    module, _, name = PROGRAMS[scenario.mission].partition(":")
+    cls = getattr(importlib.import_module(module), name)
+    return cls(scenario, cc, seed)
+
+
+class MissionBusyError(IllegalTransitionError):
+    """Another mission is already running or paused."""
+
+    def __init__(self, mission_id: str, other: str) -> None:
+        Exception.__init__(self, f"mission {mission_id}: mission {other} is already active")
+        self.mission_id = mission_id
+        self.action = "start"
+        self.state = MissionState.CREATED
+
+
+class Mission:
+    """A mission's record, scenario and (once started) its program and task."""
+
+    def __init__(self, record: MissionRecord, scenario: Scenario, seed: int) -> None:
+        self.record = record
+        self.scenario = scenario
+        self.seed = seed
+        self.program: MissionProgram | None = None
+        self.task: asyncio.Task | None = None
+
+    @property
+    def id(self) -> str:
+        """Mission id."""
+        return self.record.id
+
+
+class MissionManager:
+    """All missions of this control center; the API's and the engines' one door to them."""
+
+    def __init__(
+        self,
+        cc: ControlCenter,
+        program_factory: ProgramFactory = default_program,
+        on_transition: Callable[[Mission], Any] | None = None,
+    ) -> None:
+        self.cc = cc
+        self.program_factory = program_factory
+        self.on_transition = on_transition
+        self.missions: dict[str, Mission] = {}
+        self._ids = itertools.count(1)
+
+    def create(
+        self, scenario: Scenario, seed: int | None = None, mission_id: str | None = None
+    ) -> Mission:
+        """Register a mission (state CREATED); nothing moves until start."""
+        mid = mission_id or f"m{next(self._ids)}"
+        while mid in self.missions:
+            mid = f"m{next(self._ids)}"
+        rec = MissionRecord(mid, scenario.name, scenario.mission, created_s=self.cc.clock.now_s())
+        mission = Mission(rec, scenario, scenario.seed if seed is None else seed)
+        self.missions[mid] = mission
+        self._notify(mission)
+        return mission
+
+    def get(self, mission_id: str) -> Mission:
+        """KeyError names the id when unknown."""
+        try:
+            return self.missions[mission_id]
+        except KeyError:
+            raise KeyError(f"no mission {mission_id!r}") from None
+
+    def list(self) -> list[Mission]:
+        """Missions in creation order."""
+        return list(self.missions.values())
+
+    def active(self) -> Mission | None:
+        """The running or paused mission, if any."""
+        for m in self.missions.values():
+            if m.record.state in (MissionState.RUNNING, MissionState.PAUSED):
+                return m
+        return None
+
+    async def act(self, mission_id: str, action: str) -> Mission:
+        """start | pause | resume | abort; IllegalTransitionError (-> 409) when not allowed."""
+        mission = self.get(mission_id)
+        handler = {
+            "start": self._start,
+            "pause": self._pause,
+            "resume": self._resume,
+            "abort": self._abort,
+        }.get(action)
+        if handler is None:
+            raise ValueError(f"unknown mission action {action!r}")
+        await handler(mission)
+        return mission
+
+    def _apply(self, mission: Mission, action: str, reason: str = "") -> None:
+        mission.record.apply(action, self.cc.clock.now_s(), reason)
+        log.info("mission %s: %s -> %s %s", mission.id, action, mission.record.state, reason)
+        self._notify(mission)
+
+    def _notify(self, mission: Mission) -> None:
+        if self.on_transition is not None:
+            try:
+                self.on_transition(mission)
+            except Exception:
+                log.exception("mission transition listener failed")
+
+    async def _start(self, mission: Mission) -> None:
+        other = self.active()
+        if other is not None and other is not mission:
+            raise MissionBusyError(mission.id, other.id)
+        if mission.record.state != MissionState.CREATED:
+            raise IllegalTransitionError(mission.id, "start", mission.record.state)
+        mission.program = self.program_factory(mission.scenario, self.cc, mission.seed)
+        self._apply(mission, "start")
+        mission.task = self.cc.spawn(self._run(mission), f"mission-{mission.id}")
+
+    async def _run(self, mission: Mission) -> None:
+        assert mission.program is not None
+        try:
+            reason = await mission.program.run()
+        except asyncio.CancelledError:
+            raise
+        except Exception as exc:
+            log.exception("mission %s failed", mission.id)
+            if mission.record.state in (MissionState.RUNNING, MissionState.PAUSED):
+                self._apply(mission, "fail", f"{type(exc).__name__}: {exc}")
+            return
+        if mission.record.state == MissionState.RUNNING:
+            self._apply(mission, "complete", reason)
+
+    async def _pause(self, mission: Mission) -> None:
+        if mission.record.state != MissionState.RUNNING or mission.program is None:
+            raise IllegalTransitionError(mission.id, "pause", mission.record.state)
+        await mission.program.pause()
+        self._apply(mission, "pause")
+
+    async def _resume(self, mission: Mission) -> None:
+        if mission.record.state != MissionState.PAUSED or mission.program is None:
+            raise IllegalTransitionError(mission.id, "resume", mission.record.state)
+        await mission.program.resume()
+        self._apply(mission, "resume")
+
+    async def _abort(self, mission: Mission) -> None:
+        if mission.record.state not in (
+            MissionState.CREATED,
+            MissionState.RUNNING,
+            MissionState.PAUSED,
+        ):
+            raise IllegalTransitionError(mission.id, "abort", mission.record.state)
+        if mission.task is not None:
+            mission.task.cancel()
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await mission.task
+        if mission.program is not None:
+            await mission.program.abort()
+        self._apply(mission, "abort", "operator abort")
+
+    async def wait(self, mission_id: str) -> Mission:
+        """Wait for a started mission's loop to end."""
+        mission = self.get(mission_id)
+        if mission.task is not None:
+            with contextlib.suppress(asyncio.CancelledError):
+                await mission.task
+        return mission
