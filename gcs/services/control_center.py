@@ -27,6 +27,7 @@ from gcs.services.commander import Commander
 from gcs.services.fleet_store import FleetEvent, FleetStore
 from gcs.services.ingest import Ingest
 from gcs.services.setpoints import SetpointStreams
+from gcs.services.timesync import TimeSync
 
 log = logging.getLogger(__name__)
 
@@ -79,6 +80,7 @@ class ControlCenter:
         self.transports: list[UdpTransport] = []
         self.commander = Commander(self, self.ingest, self.clock)
         self.setpoints = SetpointStreams(self, self.clock)
+        self.timesync = TimeSync(self.store, self.ingest, self, self.clock)
         rate = telemetry_hz if telemetry_hz is not None else scenario.sim.telemetry_hz
         self.telemetry_requests = [
             TelemetryRequest(mav.MAVLINK_MSG_ID_LOCAL_POSITION_NED, rate),
@@ -104,6 +106,7 @@ class ControlCenter:
             loop.create_task(self._liveness_loop(), name="gcs-liveness"),
         ]
         self.setpoints.start()
+        self.timesync.start()
         log.info(
             "control center listening on %s (%d link%s), time scale %g",
             ", ".join(f"{h}:{p}" for h, p in self.addresses),
@@ -116,6 +119,7 @@ class ControlCenter:
     async def stop(self) -> None:
         """Cancel tasks and close sockets."""
         await self.setpoints.stop()
+        await self.timesync.stop()
         for task in [*self._tasks, *self._bg]:
             task.cancel()
         for task in [*self._tasks, *self._bg]:
@@ -204,6 +208,7 @@ class ControlCenter:
         )
         log.log(level, "%s %s %s", ev.kind, ev.vehicle, ev.detail)
         if ev.kind in ("discovered", "rebooted") and ev.vehicle is not None:
+            self.timesync.forget(ev.vehicle)
             self.spawn(self._configure(ev.vehicle), f"configure-{ev.vehicle}")
             for cb in self.on_discovered:
                 cb(ev.vehicle)

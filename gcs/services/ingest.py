@@ -168,14 +168,16 @@ class Ingest:
                 FleetEvent(now, "rebooted", rec.id, f"time_boot_ms {last} -> {time_boot_ms}")
             )
             rec.clock_offset_s = None
+            rec.extra.pop("clock_synced", None)
         rec.time_boot_ms_last = time_boot_ms
         t = time_boot_ms / 1000.0
         rec.time_boot_s = t
         # offset = control-center time - vehicle time; the minimum over samples removes jitter
         # (it keeps the smallest one-way delay in it; TIMESYNC refines it when available).
-        off = now - t
-        if rec.clock_offset_s is None or off < rec.clock_offset_s:
-            rec.clock_offset_s = off
+        if "clock_synced" not in rec.extra:
+            off = now - t
+            if rec.clock_offset_s is None or off < rec.clock_offset_s:
+                rec.clock_offset_s = off
 
     def _local_position(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
         vals = (m.x, m.y, m.z, m.vx, m.vy, m.vz)

@@ -229,3 +229,26 @@ async def test_fuzz_gcs_survives_and_keeps_serving() -> None:
         assert all(t.handler_errors == 0 for t in cc.transports)
         good.close()
         fuzzer.close()
+
+
+@pytest.mark.anyio
+async def test_timesync_estimates_clock_offset() -> None:
+    async with ControlCenter(_scenario(time_scale=1.0), listen=("127.0.0.1", 0)) as cc:
+        peer = await RawPeer(21).open(cc.addresses[0])
+        vehicle_lag_s = 123.0  # the vehicle booted 123 s after the control center's clock
+        base_on_message = peer.on_message
+
+        def on_message(m: object, addr: tuple) -> None:
+            if m.get_type() == "TIMESYNC" and m.tc1 == 0:  # type: ignore[attr-defined]
+                tc1 = int((cc.clock.now_s() - vehicle_lag_s) * 1e9)
+                peer.send(mav.MAVLink_timesync_message(tc1, m.ts1))  # type: ignore[attr-defined]
+            base_on_message(m, addr)
+
+        peer.on_message = on_message  # type: ignore[method-assign]
+        peer.heartbeat()
+        vid = VehicleId(0, 21)
+        await _wait_for(lambda: cc.store.state(vid) is not None)
+        cc.timesync.request(vid)
+        await _wait_for(lambda: cc.store.state(vid).extra.get("clock_synced") == 1.0)
+        assert cc.store.state(vid).clock_offset_s == pytest.approx(vehicle_lag_s, abs=0.05)
+        peer.close()
