@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from vehicles_sim.dynamics.uav import fast_clip
+
 
 class CentreBuffer:
     """Newest centre per UAV: stamp (s), NED position (m) and velocity (m/s)."""
@@ -42,6 +44,6 @@ class CentreBuffer:
 
     def predict(self, t_s: float, timeout_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(position, velocity) extrapolated to t_s, the horizon capped at `timeout_s`."""
-        age = np.clip(self.age_s(t_s), 0.0, timeout_s)
+        age = fast_clip(self.age_s(t_s), 0.0, timeout_s)
         age = np.where(np.isfinite(age), age, 0.0)
         return self.pos_ned_m + self.vel_ned_m_s * age[:, None], self.vel_ned_m_s

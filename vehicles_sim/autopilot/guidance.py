@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vehicles_sim.dynamics.uav import CHI, DOWN, EAST, NORTH, V, wrap_pi
+from vehicles_sim.dynamics.uav import CHI, DOWN, EAST, NORTH, V, fast_clip, wrap_pi
 from vehicles_sim.dynamics.ugv import clip_norm
 
 ALT_GAIN_1_S = 0.08  # vertical speed per metre of altitude error (slower than omega_gamma = 0.2)
@@ -22,7 +22,7 @@ def climb_gamma(
     alt = -state[:, DOWN]
     v = np.maximum(state[:, V], 1.0)
     vs = ALT_GAIN_1_S * (alt_target_m - alt)
-    s = np.clip(vs / v, -np.sin(flight_path_max_rad), np.sin(flight_path_max_rad))
+    s = fast_clip(vs / v, -np.sin(flight_path_max_rad), np.sin(flight_path_max_rad))
     return np.arcsin(s)
 
 
@@ -100,7 +100,7 @@ def uav_velocity(
     chi_c = np.where(horiz > 1.0, np.arctan2(vel[:, 1], vel[:, 0]), state[:, CHI])
     v_c = np.linalg.norm(vel, axis=1)
     v = np.maximum(state[:, V], 1.0)
-    s = np.clip(-vel[:, 2] / v, -np.sin(flight_path_max_rad), np.sin(flight_path_max_rad))
+    s = fast_clip(-vel[:, 2] / v, -np.sin(flight_path_max_rad), np.sin(flight_path_max_rad))
     return v_c, np.arcsin(s), chi_c
 
 

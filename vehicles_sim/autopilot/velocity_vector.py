@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vehicles_sim.dynamics.uav import CHI, GAMMA, UavParams, V, drag_n, wrap_pi
+from vehicles_sim.dynamics.uav import CHI, GAMMA, UavParams, V, drag_n, fast_clip, wrap_pi
 
 
 def ned_velocity_to_vector(v_ned_m_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -82,16 +82,16 @@ def velocity_vector_control(
     chi = state[:, CHI]
     cos_g, sin_g = np.cos(gamma), np.sin(gamma)
 
-    v_cmd = np.clip(np.asarray(v_c, dtype=float), params.v_min_m_s, params.v_max_m_s)
-    g_cmd = np.clip(
+    v_cmd = fast_clip(np.asarray(v_c, dtype=float), params.v_min_m_s, params.v_max_m_s)
+    g_cmd = fast_clip(
         np.asarray(gamma_c, dtype=float), -params.flight_path_max_rad, params.flight_path_max_rad
     )
-    gamma_dot = np.clip(
+    gamma_dot = fast_clip(
         params.omega_gamma_1_s * (g_cmd - gamma),
         -params.gamma_rate_max_rad_s,
         params.gamma_rate_max_rad_s,
     )
-    chi_dot = np.clip(
+    chi_dot = fast_clip(
         params.omega_chi_1_s * wrap_pi(np.asarray(chi_c, dtype=float) - chi),
         -params.chi_rate_max_rad_s,
         params.chi_rate_max_rad_s,
@@ -100,21 +100,21 @@ def velocity_vector_control(
     has_r = ~np.isnan(r_min)
     if np.any(has_r):
         radius_rate = v * cos_g / np.where(has_r, r_min, 1.0)
-        chi_dot = np.where(has_r, np.clip(chi_dot, -radius_rate, radius_rate), chi_dot)
+        chi_dot = np.where(has_r, fast_clip(chi_dot, -radius_rate, radius_rate), chi_dot)
 
     a = np.maximum(v * gamma_dot / g + cos_g, 0.0)  # n cos(mu): no inverted flight
     b = v * cos_g * chi_dot / g  # n sin(mu)
     b_bank = a * np.tan(params.bank_max_rad)
-    b = np.clip(b, -b_bank, b_bank)
+    b = fast_clip(b, -b_bank, b_bank)
     n_max = params.load_factor_max
     a = np.minimum(a, n_max)
     b_load = np.sqrt(np.maximum(n_max * n_max - a * a, 0.0))
-    b = np.clip(b, -b_load, b_load)
+    b = fast_clip(b, -b_load, b_load)
     n = np.hypot(a, b)
     mu = np.arctan2(b, a)
 
     v_dot = params.omega_v_1_s * (v_cmd - v)
     w = params.weight_n
     thrust = drag_n(v, n, params) + w * (v_dot / g + sin_g)
-    thrust = np.clip(thrust, 0.0, params.thrust_max_n)
+    thrust = fast_clip(thrust, 0.0, params.thrust_max_n)
     return thrust, n, mu

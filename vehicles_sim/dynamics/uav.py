@@ -97,6 +97,11 @@ class UavParams:
         return UavParams(**kwargs, g_m_s2=self.g_m_s2)
 
 
+def fast_clip(a: np.ndarray | float, lo: np.ndarray | float, hi: np.ndarray | float) -> np.ndarray:
+    """np.clip without its Python-level dispatch (a third of a small step's cost in numpy 2)."""
+    return np.minimum(np.maximum(a, lo), hi)
+
+
 def drag_n(v_m_s: np.ndarray, n: np.ndarray, params: UavParams) -> np.ndarray:
     """Drag (6.27) with rho in the parasite term (erratum), W in newtons."""
     v = np.maximum(np.asarray(v_m_s, dtype=float), _V_FLOOR_M_S)
@@ -111,9 +116,9 @@ def clip_inputs(
     thrust_n: np.ndarray, n: np.ndarray, mu_rad: np.ndarray, params: UavParams
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """T in [0, T_max], n in [0, n_max] (no negative-g manoeuvres), |mu| <= bank_max."""
-    t = np.clip(thrust_n, 0.0, params.thrust_max_n)
-    nn = np.clip(n, 0.0, params.load_factor_max)
-    mu = np.clip(mu_rad, -params.bank_max_rad, params.bank_max_rad)
+    t = fast_clip(thrust_n, 0.0, params.thrust_max_n)
+    nn = fast_clip(n, 0.0, params.load_factor_max)
+    mu = fast_clip(mu_rad, -params.bank_max_rad, params.bank_max_rad)
     return t, nn, mu
 
 
@@ -156,16 +161,45 @@ def step_uav(
 
     With `clamp_airspeed` the airspeed is kept inside [v_min, v_max] afterwards: the point-mass
     model has no stall, and a fixed wing cannot fly slower than v_min (it cannot hover). Heading
-    is wrapped to [-pi, pi). Returns a new (N, 6) array.
+    is wrapped to [-pi, pi). Returns a new (N, 6) array. The stages reuse every term that only
+    depends on the (constant) inputs: same equations as `uav_derivatives`, fewer numpy calls.
     """
     x = np.asarray(state, dtype=float)
     t, nn, mu = clip_inputs(thrust_n, n, mu_rad, params)
-    k1 = uav_derivatives(x, t, nn, mu, params)
-    k2 = uav_derivatives(x + 0.5 * dt_s * k1, t, nn, mu, params)
-    k3 = uav_derivatives(x + 0.5 * dt_s * k2, t, nn, mu, params)
-    k4 = uav_derivatives(x + dt_s * k3, t, nn, mu, params)
-    out = x + (dt_s / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    g = params.g_m_s2
+    w = params.weight_n
+    rho_s = params.air_density_kg_m3 * params.wing_area_m2
+    parasite_k = 0.5 * rho_s * params.cd0 / w  # D/W = parasite_k v^2 + induced_k / v^2
+    induced_k = 2.0 * params.k_induced * nn * nn * w / rho_s
+    t_w = t / w
+    n_cos = nn * np.cos(mu)
+    gn_sin = g * nn * np.sin(mu)
+
+    def deriv(v: np.ndarray, gam: np.ndarray, chi: np.ndarray) -> tuple[np.ndarray, ...]:
+        v = np.maximum(v, _V_FLOOR_M_S)
+        cg, sg = np.cos(gam), np.sin(gam)
+        v2 = v * v
+        vcg = v * cg
+        return (
+            g * (t_w - parasite_k * v2 - induced_k / v2 - sg),
+            (g / v) * (n_cos - cg),
+            gn_sin / np.where(np.abs(vcg) < 1e-6, 1e-6, vcg),
+            vcg * np.cos(chi),
+            vcg * np.sin(chi),
+            -v * sg,
+        )
+
+    v0, g0, c0 = x[:, V], x[:, GAMMA], x[:, CHI]
+    h = 0.5 * dt_s
+    k1 = deriv(v0, g0, c0)
+    k2 = deriv(v0 + h * k1[0], g0 + h * k1[1], c0 + h * k1[2])
+    k3 = deriv(v0 + h * k2[0], g0 + h * k2[1], c0 + h * k2[2])
+    k4 = deriv(v0 + dt_s * k3[0], g0 + dt_s * k3[1], c0 + dt_s * k3[2])
+    out = np.empty_like(x)
+    sixth = dt_s / 6.0
+    for j in range(6):
+        out[:, j] = x[:, j] + sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
     if clamp_airspeed:
-        out[:, V] = np.clip(out[:, V], params.v_min_m_s, params.v_max_m_s)
+        out[:, V] = fast_clip(out[:, V], params.v_min_m_s, params.v_max_m_s)
     out[:, CHI] = wrap_pi(out[:, CHI])
     return out

@@ -1,0 +1,99 @@
+"""`swarmgcs sim SCENARIO [--gcs HOST:PORT] [--api-base-port N] [--time-scale X]`.
+
+Runs every vehicle of the scenario in this process until Ctrl-C / SIGTERM (exit 0). A bad
+scenario is one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+from types import FrameType
+
+from gcs.config import ScenarioError, load_scenario
+
+
+def _host_port(text: str) -> tuple[str, int]:
+    host, sep, port = text.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise argparse.ArgumentTypeError(f"expected HOST:PORT, got {text!r}")
+    return host, int(port)
+
+
+def _port(text: str) -> int:
+    if not text.isdigit() or not 0 < int(text) < 65536:
+        raise argparse.ArgumentTypeError(f"expected a UDP port, got {text!r}")
+    return int(text)
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def add_sim_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of `swarmgcs sim`."""
+    parser.add_argument("scenario", metavar="SCENARIO", help="scenario name or TOML path")
+    parser.add_argument(
+        "--gcs", type=_host_port, default=None, metavar="HOST:PORT",
+        help="control center address (default: the scenario's link.gcs_host:gcs_port)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--api-base-port", type=_port, default=None, metavar="N",
+        help="also send vehicle i's telemetry to 127.0.0.1:N+i (MAVSDK / MAVProxy)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--time-scale", type=_positive, default=None, metavar="X",
+        help="simulated seconds per wall second (default: the scenario's time_scale)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+        help="override a scenario field (dotted key), repeatable",
+    )  # fmt: skip
+
+
+def run_sim(args: argparse.Namespace) -> int:
+    """Start the fleet and serve until a signal arrives."""
+    from vehicles_sim.runner import SimRunner, slot_summary  # lazy: keeps --help fast
+
+    try:
+        scenario = load_scenario(args.scenario, getattr(args, "overrides", []) or [])
+    except ScenarioError as exc:
+        print(f"swarmgcs sim: {exc}", file=sys.stderr)
+        return 2
+    try:
+        runner = SimRunner(
+            scenario, gcs=args.gcs, api_base_port=args.api_base_port, time_scale=args.time_scale
+        )
+    except (OSError, ValueError) as exc:
+        print(f"swarmgcs sim: cannot start the fleet: {exc}", file=sys.stderr)
+        return 2
+    stop = threading.Event()
+
+    def _on_signal(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        runner.start()
+        host, port = runner.gcs
+        print(
+            f"swarmgcs sim: {scenario.name}: {slot_summary(runner.slots)} -> {host}:{port}, "
+            f"time_scale {runner.time_scale:g}",
+            flush=True,
+        )
+        while not stop.wait(0.5):
+            pass
+    finally:
+        runner.stop()
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    print(f"swarmgcs sim: stopped after {runner.t_s:.1f} s simulated", flush=True)
+    return 0
