@@ -47,6 +47,10 @@ class HoldProgram:
         """Fleet size only."""
         return {"summary": {"vehicles": len(self.cc.store.records)}, "series": {}}
 
+    def results(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """(summary, series) for results.json."""
+        return self.metrics()["summary"], {}
+
     def overlay(self) -> dict[str, Any]:
         """Nothing to draw."""
         return {}

@@ -58,6 +58,10 @@ class MissionProgram(Protocol):
         """{'summary': {...}, 'series': {...}} so far."""
         ...
 
+    def results(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """(summary, series) for results.json, in the direct engine's layout."""
+        ...
+
     def overlay(self) -> dict[str, Any]:
         """Extra geometry for the map (leader, centre, planned tracks)."""
         ...

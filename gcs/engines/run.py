@@ -1,0 +1,195 @@
+"""`swarmgcs run SCENARIO --engine mavlink|direct --out DIR`: one headless mission, results.json.
+
+- direct: the mission's planners step the simulator's models in this process, lockstep,
+  deterministic for a seed (gcs.engines.direct_flocking / direct_search).
+- mavlink: the product path. The simulated fleet runs as a child process (`swarmgcs sim`), the
+  control center (this process) discovers it over UDP, runs the mission program, and stops the
+  fleet after. Metrics come from telemetry, which is all the control center knows.
+Both write the same results.json (DESIGN.md section 5) and PNG figures beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import logging
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from gcs.cliutil import setup_logging
+from gcs.config import Scenario, load_scenario
+from gcs.config.loader import resolve_scenario_path
+from gcs.domain.mission import MissionState
+from gcs.engines.fleet_process import FleetProcess
+from gcs.engines.results import write_results
+from gcs.services.runtime import GcsRuntime, RuntimeOptions
+
+log = logging.getLogger("swarmgcs.run")
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """What a run produced."""
+
+    results_path: Path
+    summary: dict[str, Any]
+    figures: list[Path]
+
+
+def add_run_arguments(p: argparse.ArgumentParser) -> None:
+    """Options of `swarmgcs run`."""
+    p.add_argument("scenario", help="scenario name (config/scenarios/NAME.toml) or path")
+    p.add_argument("--engine", choices=("mavlink", "direct"), default="direct")
+    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--duration", type=float, default=None, metavar="S", help="mission seconds")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--log-level", default="WARNING")
+
+
+def effective_overrides(
+    overrides: Sequence[str], seed: int | None, duration_s: float | None
+) -> list[str]:
+    """--seed and --duration are overrides too, so the fleet process reads the same scenario."""
+    out = list(overrides)
+    if seed is not None:
+        out.append(f"seed={int(seed)}")
+    if duration_s is not None:
+        out.append(f"duration_s={float(duration_s)!r}")
+    return out
+
+
+def run_direct(scenario: Scenario) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """(summary, series, extra) of an in-process lockstep run."""
+    if scenario.mission == "flocking":
+        from gcs.engines.direct_flocking import run_direct_flocking
+
+        fr = run_direct_flocking(scenario, seed=scenario.seed)
+        return fr.summary, fr.series, {}
+    if scenario.mission == "search":
+        from gcs.engines.direct_search import run_direct_search
+
+        sr = run_direct_search(scenario, seed=scenario.seed)
+        return sr.summary, sr.series, dict(sr.extra)
+    raise ValueError(
+        f"the direct engine runs flocking or search missions, not {scenario.mission!r}"
+    )
+
+
+async def run_mavlink(
+    scenario: Scenario,
+    source: Path,
+    overrides: Sequence[str],
+    out_dir: Path,
+    discovery_timeout_s: float = 30.0,
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """Fleet process + control center + mission program; (summary, series, extra)."""
+    async with GcsRuntime(scenario, RuntimeOptions(listen=("127.0.0.1", 0))) as rt:
+        port = rt.cc.addresses[0][1]
+        fleet = FleetProcess(
+            source, ("127.0.0.1", port), overrides=overrides, log_path=out_dir / "sim.log"
+        ).start()
+        try:
+            want = scenario.vehicle_count
+            deadline = time.monotonic() + discovery_timeout_s
+            while len(rt.cc.store.records) < want:
+                if not fleet.running:
+                    raise RuntimeError(
+                        f"the fleet process exited early (see {out_dir / 'sim.log'})"
+                    )
+                if time.monotonic() > deadline:
+                    raise RuntimeError(
+                        f"only {len(rt.cc.store.records)}/{want} vehicles found in "
+                        f"{discovery_timeout_s:g} s"
+                    )
+                await asyncio.sleep(0.05)
+            mission = rt.missions.create(scenario, seed=scenario.seed)
+            await rt.missions.act(mission.id, "start")
+            await _watch(rt, mission.id, scenario.duration_s)
+            mission = rt.missions.get(mission.id)
+            if mission.record.state != MissionState.COMPLETED:
+                raise RuntimeError(f"mission {mission.record.state}: {mission.record.reason}")
+            assert mission.program is not None
+            summary, series = mission.program.results()
+            extra = {
+                "mavlink": {
+                    "vehicles": len(rt.cc.store.records),
+                    "link": vars(rt.cc.peers[0].counters),
+                    "events": [
+                        {
+                            "t_s": e.t_s,
+                            "kind": e.kind,
+                            "vehicle": str(e.vehicle),
+                            "detail": e.detail,
+                        }
+                        for e in list(rt.cc.store.events)[-200:]
+                    ],
+                }
+            }
+            return summary, series, extra
+        finally:
+            fleet.stop()
+
+
+async def _watch(rt: GcsRuntime, mission_id: str, duration_s: float) -> None:
+    """Wait for the mission, with a progress bar on a terminal and log lines otherwise."""
+    mission = rt.missions.get(mission_id)
+    task = mission.task
+    assert task is not None
+    tty = sys.stderr.isatty()
+    bar = None
+    if tty:
+        from tqdm import tqdm
+
+        bar = tqdm(total=round(duration_s), unit="s", desc=f"{mission.scenario.name} (mavlink)")
+    last_log = -1e9
+    while not task.done():
+        await asyncio.sleep(0.25)
+        prog = mission.program
+        t = getattr(prog, "mission_time", lambda: 0.0)()
+        if bar is not None:
+            bar.n = min(round(t), bar.total)
+            bar.refresh()
+        elif time.monotonic() - last_log > 10:
+            last_log = time.monotonic()
+            print(f"mission {mission_id}: {t:7.1f}/{duration_s:g} s", file=sys.stderr, flush=True)
+    if bar is not None:
+        bar.close()
+    await rt.missions.wait(mission_id)
+
+
+def execute(args: argparse.Namespace) -> RunOutcome:
+    """Run one mission on the chosen engine and write DIR/results.json (+ figures)."""
+    overrides = effective_overrides(args.overrides, args.seed, args.duration)
+    scenario = load_scenario(args.scenario, overrides)
+    out_dir: Path = args.out
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if args.engine == "direct":
+        summary, series, extra = run_direct(scenario)
+    else:
+        source = resolve_scenario_path(args.scenario)
+        summary, series, extra = asyncio.run(run_mavlink(scenario, source, overrides, out_dir))
+    path = write_results(out_dir, scenario.name, scenario.seed, args.engine, summary, series, extra)
+    figures: list[Path] = []
+    if not args.no_figures:
+        from gcs.engines.figures import write_figures
+
+        figures = write_figures(out_dir, scenario, summary, series)
+    return RunOutcome(path, summary, figures)
+
+
+def run_run(args: argparse.Namespace) -> int:
+    """Entry point for the subcommand."""
+    setup_logging(args.log_level)
+    outcome = execute(args)
+    print(f"wrote {outcome.results_path}")
+    for fig in outcome.figures:
+        print(f"wrote {fig}")
+    for key, value in outcome.summary.items():
+        print(f"  {key}: {value}")
+    return 0

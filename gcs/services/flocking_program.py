@@ -1,0 +1,423 @@
+"""The flocking mission (chapter 6.2) on the live MAVLink fleet: the control center's loop.
+
+Every period T (simulated time) it collects the UGVs' latest telemetry into the status buffer
+(stamps converted from each vehicle's clock by its TIMESYNC offset), runs the same
+`FlockingController` the direct engine runs, sends every UGV its whole predictive sequence as
+SWARM_ACCEL_SEQUENCE (vehicle-clock start time, so the rover's input buffer executes it on
+time even when it arrives late) and the UGV group centre to every UAV as FOLLOW_TARGET (the
+UAV's centre buffer, 6.2.5.3). At `flocking.uav.rate_hz` it computes the UAVs' velocity-vector
+guidance (6.28) from their telemetry and streams it as standard velocity setpoints; the
+simulated autopilot turns them into T, n, mu. Guidance runs here, where every UAV's state is
+known for the priority avoidance; a UAV whose setpoints stop follows the newest centre it holds.
+
+Mission time starts at 0 when the fleet is armed and excludes pauses; the virtual leader moves
+on mission time. Metrics are computed from telemetry: that is all the control center knows.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from gcs.config.scenario import Scenario
+from gcs.domain.frames import GeoOrigin
+from gcs.domain.ids import VehicleId
+from gcs.domain.state import LinkState, VehicleKind, VehicleState
+from gcs.link.dialect import swarmgcs as mav
+from gcs.services.control_center import ControlCenter
+from gcs.swarm.delay_buffers import UgvStatus
+from gcs.swarm.flocking_controller import FlockingController, UavStates, UgvPlan
+from gcs.swarm.flocking_metrics import FlockingRecorder
+
+log = logging.getLogger(__name__)
+
+VELOCITY_MASK = 3527  # SET_POSITION_TARGET_LOCAL_NED: velocity only (DESIGN.md section 3)
+MAX_SEQUENCE = 8  # SWARM_ACCEL_SEQUENCE carries up to 8 elements
+FOLLOW_POS_VEL = 3  # FOLLOW_TARGET.est_capabilities: position | velocity
+
+
+def numeric_id(vid: VehicleId) -> int:
+    """The controller's integer id for a vehicle (unique across links)."""
+    return vid.link * 256 + vid.sysid
+
+
+def uav_state_row(s: VehicleState) -> list[float]:
+    """[v, gamma, chi, north, east, down] from LOCAL_POSITION_NED telemetry (no wind)."""
+    assert s.pos_ned_m is not None and s.vel_ned_m_s is not None
+    vn, ve, vd = s.vel_ned_m_s
+    horiz = math.hypot(vn, ve)
+    return [
+        math.sqrt(horiz * horiz + vd * vd),
+        math.atan2(-vd, horiz),
+        math.atan2(ve, vn),
+        *s.pos_ned_m,
+    ]
+
+
+class FlockingProgram:
+    """RHC flocking of the UGVs and velocity-vector tracking by the UAVs, over MAVLink."""
+
+    kind = "flocking"
+
+    def __init__(self, scenario: Scenario, cc: ControlCenter, seed: int) -> None:
+        if scenario.flocking is None:
+            raise ValueError("scenario has no [flocking] section")
+        self.scenario = scenario
+        self.cfg = scenario.flocking
+        self.cc = cc
+        self.controller = FlockingController(self.cfg, scenario.ugv, scenario.uav, seed)
+        self.recorder = FlockingRecorder(self.cfg.d_m, self.cfg.range_m)
+        self.origin = GeoOrigin(scenario.home.lat_deg, scenario.home.lon_deg, scenario.home.alt_m)
+        self.t_start: float | None = None
+        self._paused_total = 0.0
+        self._paused_at: float | None = None
+        self._resumed = asyncio.Event()
+        self._resumed.set()
+        self.last_plan: UgvPlan | None = None
+        self.plans_sent = 0
+        self.sequence_len = min(self.cfg.sequence_length, MAX_SEQUENCE)
+        self.skipped_stale = 0
+        self.tracks: dict[str, list[Any]] = {
+            "t_s": [],
+            "ugv_pos_ne_m": [],
+            "uav_pos_ned_m": [],
+            "leader_pos_ne_m": [],
+        }
+
+    # -- time ------------------------------------------------------------------------------------
+    def mission_time(self, now_s: float | None = None) -> float:
+        """Seconds of mission since the fleet was armed, pauses excluded."""
+        now = self.cc.clock.now_s() if now_s is None else now_s
+        if self.t_start is None:
+            return 0.0
+        paused = self._paused_total + (0.0 if self._paused_at is None else now - self._paused_at)
+        return now - self.t_start - paused
+
+    def _to_mission(self, vehicle_t_s: float, offset_s: float) -> float:
+        """Vehicle time -> mission time (offset = control-center time - vehicle time)."""
+        return self.mission_time(vehicle_t_s + offset_s)
+
+    def _to_vehicle(self, mission_t_s: float, offset_s: float) -> float:
+        """Mission time -> vehicle time (valid while not paused)."""
+        assert self.t_start is not None
+        return mission_t_s + self.t_start + self._paused_total - offset_s
+
+    # -- fleet views -------------------------------------------------------------------------------
+    def _usable(self, kind: VehicleKind) -> list[VehicleState]:
+        return [
+            s
+            for s in self.cc.store.of_kind(kind)
+            if s.pos_ned_m is not None
+            and s.vel_ned_m_s is not None
+            and s.clock_offset_s is not None
+        ]
+
+    async def _await_fleet(
+        self, timeout_s: float = 30.0
+    ) -> tuple[list[VehicleState], list[VehicleState]]:
+        want_ugv, want_uav = self.scenario.ugv.count, self.scenario.uav.count
+        deadline = time.monotonic() + max(self.cc.clock.wall_s(timeout_s), 5.0)
+        while True:
+            ugvs, uavs = self._usable(VehicleKind.UGV), self._usable(VehicleKind.UAV)
+            synced = all("clock_synced" in s.extra for s in ugvs + uavs)
+            if len(ugvs) >= want_ugv and len(uavs) >= want_uav and synced:
+                return ugvs, uavs
+            if time.monotonic() > deadline:
+                if not ugvs:
+                    raise RuntimeError(f"no UGV reported a position within {timeout_s:g} s")
+                log.warning(
+                    "starting with %d/%d UGVs and %d/%d UAVs",
+                    len(ugvs),
+                    want_ugv,
+                    len(uavs),
+                    want_uav,
+                )
+                return ugvs, uavs
+            await asyncio.sleep(0.05)
+
+    def _status(self, ugvs: list[VehicleState]) -> UgvStatus:
+        stale_after = 3.0 * self.cfg.period_s * max(1, self.cfg.n_tau)
+        now = self.cc.clock.now_s()
+        rows = []
+        for s in ugvs:
+            assert s.pos_time_s is not None and s.clock_offset_s is not None
+            if s.pos_received_s is not None and now - s.pos_received_s > stale_after:
+                self.skipped_stale += 1
+                continue
+            rows.append((numeric_id(s.id), s, self._to_mission(s.pos_time_s, s.clock_offset_s)))
+        return UgvStatus(
+            ids=np.array([r[0] for r in rows], dtype=np.int64),
+            pos_ne_m=np.array([r[1].pos_ned_m[:2] for r in rows], dtype=float).reshape(-1, 2),
+            vel_ne_m_s=np.array([r[1].vel_ned_m_s[:2] for r in rows], dtype=float).reshape(-1, 2),
+            stamp_s=np.array([r[2] for r in rows], dtype=float),
+        )
+
+    # -- commands ----------------------------------------------------------------------------------
+    def _send_plan(
+        self, plan: UgvPlan, ugvs: dict[int, VehicleState], uavs: list[VehicleState]
+    ) -> None:
+        n = self.sequence_len
+        dt_ms = round(plan.dt_s * 1000)
+        for row, uid in enumerate(plan.ids.tolist()):
+            s = ugvs.get(int(uid))
+            if s is None or s.clock_offset_s is None:
+                continue
+            acc = plan.acc_ne_m_s2[row, :n]
+            t0_vehicle = self._to_vehicle(plan.t0_s, s.clock_offset_s)
+            msg = mav.MAVLink_swarm_accel_sequence_message(
+                s.id.sysid,
+                1,
+                max(0, round(t0_vehicle * 1e6)),
+                plan.plan_id,
+                dt_ms,
+                len(acc),
+                [float(x) for x in acc[:, 0]] + [0.0] * (MAX_SEQUENCE - len(acc)),
+                [float(x) for x in acc[:, 1]] + [0.0] * (MAX_SEQUENCE - len(acc)),
+            )
+            if self.cc.send(s.id, msg):
+                self.plans_sent += 1
+        c = plan.centre
+        lat, lon, alt = self.origin.ned_to_geodetic(float(c.pos_ne_m[0]), float(c.pos_ne_m[1]), 0.0)
+        for s in uavs:
+            if s.clock_offset_s is None:
+                continue
+            stamp_ms = max(0, round(self._to_vehicle(c.stamp_s, s.clock_offset_s) * 1000))
+            self.cc.send(
+                s.id,
+                mav.MAVLink_follow_target_message(
+                    stamp_ms,
+                    FOLLOW_POS_VEL,
+                    round(lat * 1e7),
+                    round(lon * 1e7),
+                    float(alt),
+                    [float(c.vel_ne_m_s[0]), float(c.vel_ne_m_s[1]), 0.0],
+                    [0.0, 0.0, 0.0],
+                    [1.0, 0.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.0],
+                    0,
+                ),
+            )
+
+    def _velocity_setpoint(self, vid: VehicleId, vel_ned: tuple[float, float, float]) -> None:
+        def factory() -> mav.MAVLink_message:
+            t_ms = int(self.cc.clock.now_s() * 1000) & 0xFFFFFFFF
+            return mav.MAVLink_set_position_target_local_ned_message(
+                t_ms, vid.sysid, 1, mav.MAV_FRAME_LOCAL_NED, VELOCITY_MASK,
+                0.0, 0.0, 0.0, *vel_ned, 0.0, 0.0, 0.0, 0.0, 0.0,
+            )  # fmt: skip
+
+        self.cc.setpoints.set(vid, factory)
+
+    # -- loops -------------------------------------------------------------------------------------
+    async def run(self) -> str:
+        """Bring the fleet under control, then plan until the scenario's duration."""
+        ugvs, uavs = await self._await_fleet()
+        ugv_ids = [s.id for s in ugvs]
+        uav_ids = [s.id for s in uavs]
+        self.t_start = self.cc.clock.now_s()
+        first = self.controller.plan_ugvs(0.0, self._status(ugvs))
+        self.last_plan = first
+        self._send_plan(first, {numeric_id(s.id): s for s in ugvs}, uavs)
+        for s in uavs:  # hold course until the first guidance step
+            vel = s.vel_ned_m_s
+            assert vel is not None
+            self._velocity_setpoint(s.id, (vel[0], vel[1], vel[2]))
+        results = await self.cc.commander.arm(ugv_ids + uav_ids)
+        results += await self.cc.commander.set_mode(ugv_ids + uav_ids, "OFFBOARD")
+        failed = [r for r in results if not r.ok]
+        if failed:
+            log.warning(
+                "flocking setup: %s",
+                ", ".join(f"{r.vehicle} {r.command} {r.result}" for r in failed),
+            )
+        tasks = [
+            self.cc.spawn(self._plan_loop(), "flocking-plan"),
+            self.cc.spawn(self._guidance_loop(), "flocking-guidance"),
+            self.cc.spawn(self._metrics_loop(), "flocking-metrics"),
+        ]
+        try:
+            while self.mission_time() < self.scenario.duration_s:
+                await self.cc.clock.sleep(
+                    min(1.0, self.scenario.duration_s - self.mission_time()) + 1e-3
+                )
+                for t in tasks:
+                    if t.done() and t.exception() is not None:
+                        raise t.exception()  # type: ignore[misc]
+        finally:
+            for t in tasks:
+                t.cancel()
+            for t in tasks:
+                with contextlib.suppress(asyncio.CancelledError, Exception):
+                    await t
+        return f"flew {self.scenario.duration_s:g} s of mission time"
+
+    async def _plan_loop(self) -> None:
+        period = self.cfg.period_s
+        k = 1
+        while True:
+            await self._resumed.wait()
+            target = k * period
+            wait = target - self.mission_time()
+            if wait > 0:
+                await self.cc.clock.sleep(wait)
+                continue
+            ugvs = self._usable(VehicleKind.UGV)
+            uavs = self._usable(VehicleKind.UAV)
+            status = self._status(ugvs)
+            if len(status.ids):
+                plan = await asyncio.to_thread(self.controller.plan_ugvs, target, status)
+                self.last_plan = plan
+                self.recorder.record_control_step(target, plan.compute_s)
+                self._send_plan(plan, {numeric_id(s.id): s for s in ugvs}, uavs)
+            k = max(k + 1, int(self.mission_time() / period) + 1)
+
+    async def _guidance_loop(self) -> None:
+        period = 1.0 / self.cfg.uav.rate_hz
+        while True:
+            await self._resumed.wait()
+            uavs = self._usable(VehicleKind.UAV)
+            plan = self.last_plan
+            if uavs and plan is not None:
+                states = UavStates(
+                    np.array([numeric_id(s.id) for s in uavs], dtype=np.int64),
+                    np.array([uav_state_row(s) for s in uavs], dtype=float),
+                )
+                cmd = self.controller.guide_uavs(self.mission_time(), states, plan.centre)
+                for row, s in enumerate(uavs):
+                    vn, ve, vd = (float(x) for x in cmd.vel_ned_m_s[row])
+                    self._velocity_setpoint(s.id, (vn, ve, vd))
+            await self.cc.clock.sleep(period)
+
+    async def _metrics_loop(self) -> None:
+        while True:
+            await self._resumed.wait()
+            ugvs = self._usable(VehicleKind.UGV)
+            uavs = self._usable(VehicleKind.UAV)
+            if ugvs:
+                t = self.mission_time()
+                lp, lv = self.controller.leader_state(t)
+                uav_pos = np.array([s.pos_ned_m for s in uavs], dtype=float).reshape(-1, 3)
+                uav_speed = np.array([uav_state_row(s)[0] for s in uavs], dtype=float)
+                ugv_pos = np.array([s.pos_ned_m[:2] for s in ugvs], dtype=float)
+                self.tracks["t_s"].append(t)
+                self.tracks["ugv_pos_ne_m"].append(np.round(ugv_pos, 2).tolist())
+                self.tracks["uav_pos_ned_m"].append(np.round(uav_pos, 1).tolist())
+                self.tracks["leader_pos_ne_m"].append(np.round(np.asarray(lp), 2).tolist())
+                self.recorder.record(
+                    t,
+                    ugv_pos,
+                    np.array([s.vel_ned_m_s[:2] for s in ugvs], dtype=float),
+                    np.asarray(lp),
+                    np.asarray(lv),
+                    uav_pos if len(uavs) else None,
+                    uav_speed if len(uavs) else None,
+                )
+            await self.cc.clock.sleep(1.0)
+
+    # -- lifecycle --------------------------------------------------------------------------------
+    def _fleet_ids(self) -> list[VehicleId]:
+        return [
+            s.id
+            for s in self.cc.store.snapshot().values()
+            if s.kind in (VehicleKind.UGV, VehicleKind.UAV) and s.link_state == LinkState.CONNECTED
+        ]
+
+    async def pause(self) -> None:
+        """Stop planning; rovers hold, UAVs loiter; the leader's clock stops."""
+        self._resumed.clear()
+        self._paused_at = self.cc.clock.now_s()
+        self.cc.setpoints.clear()
+        await self.cc.commander.hold(self._fleet_ids())
+
+    async def resume(self) -> None:
+        """Plan again from where the fleet is; back to offboard."""
+        if self._paused_at is not None:
+            self._paused_total += self.cc.clock.now_s() - self._paused_at
+            self._paused_at = None
+        ugvs = self._usable(VehicleKind.UGV)
+        if ugvs:
+            plan = self.controller.plan_ugvs(self.mission_time(), self._status(ugvs))
+            self.last_plan = plan
+            self._send_plan(
+                plan, {numeric_id(s.id): s for s in ugvs}, self._usable(VehicleKind.UAV)
+            )
+        for s in self._usable(VehicleKind.UAV):
+            vel = s.vel_ned_m_s
+            assert vel is not None
+            self._velocity_setpoint(s.id, (vel[0], vel[1], vel[2]))
+        await self.cc.commander.set_mode(self._fleet_ids(), "OFFBOARD")
+        self._resumed.set()
+
+    async def abort(self) -> None:
+        """Leave everything safe: rovers stop, UAVs loiter."""
+        self.cc.setpoints.clear()
+        await self.cc.commander.hold(self._fleet_ids())
+
+    # -- views ------------------------------------------------------------------------------------
+    def layers(self) -> dict[str, np.ndarray]:
+        """Flocking has no map layers."""
+        return {}
+
+    def detections(self) -> list[dict[str, Any]]:
+        """Flocking detects nothing."""
+        return []
+
+    def results(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """(summary, series) in the direct engine's results.json layout."""
+        series = self.recorder.series()
+        series["tracks"] = self.tracks
+        return self.recorder.summary(), series
+
+    def metrics(self) -> dict[str, Any]:
+        """Summary so far and series as [[t_s, value], ...] per metric."""
+        summary = self.recorder.summary() if self.recorder.samples else {}
+        cols = self.recorder.series()
+        t = cols.get("t_s", [])
+        series = {
+            key: [[tt, v] for tt, v in zip(t, vals, strict=False) if isinstance(v, (int, float))]
+            for key, vals in cols.items()
+            if key not in ("t_s", "control_t_s", "control_step_ms")
+            and vals
+            and not isinstance(vals[0], (list, np.ndarray))
+        }
+        series["control_step_ms"] = [
+            [tt, v]
+            for tt, v in zip(
+                cols.get("control_t_s", []), cols.get("control_step_ms", []), strict=False
+            )
+        ]
+        return {"summary": summary, "series": series}
+
+    def overlay(self) -> dict[str, Any]:
+        """Leader, group centre and each UGV's planned path over the horizon."""
+        plan = self.last_plan
+        if plan is None:
+            return {}
+        t = self.mission_time()
+        lp, lv = self.controller.leader_state(t)
+        cp, cv = plan.centre.predict(t)
+        planned: dict[str, list[list[float]]] = {}
+        pos, vel = plan.predicted_pos_ne_m.copy(), plan.predicted_vel_ne_m_s.copy()
+        path = [pos.copy()]
+        for k in range(plan.acc_ne_m_s2.shape[1]):
+            acc = plan.acc_ne_m_s2[:, k]
+            pos = pos + vel * plan.dt_s + 0.5 * acc * plan.dt_s**2
+            vel = vel + acc * plan.dt_s
+            path.append(pos.copy())
+        stacked = np.stack(path, axis=1)  # (N, L+1, 2)
+        for row, uid in enumerate(plan.ids.tolist()):
+            vid = VehicleId(int(uid) // 256, int(uid) % 256)
+            planned[str(vid)] = stacked[row].round(2).tolist()
+        return {
+            "leader": {"pos_ne_m": np.asarray(lp).tolist(), "vel_ne_m_s": np.asarray(lv).tolist()},
+            "centre": {"pos_ne_m": np.asarray(cp).tolist(), "vel_ne_m_s": np.asarray(cv).tolist()},
+            "planned": planned,
+            "mission_time_s": t,
+        }
