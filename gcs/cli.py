@@ -17,6 +17,12 @@ from gcs.config import ScenarioError
 _COMMANDS: dict[str, tuple[str, str, str, str]] = {
     "sim": ("vehicles_sim.cli", "add_sim_arguments", "run_sim", "run a scenario's simulated fleet"),
     "gcs": ("gcs.services.app", "add_gcs_arguments", "run_gcs", "run the control center"),
+    "demo": (
+        "gcs.demo",
+        "add_demo_arguments",
+        "run_demo",
+        "run the whole product: fleet, GCS, faces",
+    ),
     "run": ("gcs.engines.run", "add_run_arguments", "run_run", "run one mission headless"),
 }
 

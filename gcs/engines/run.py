@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import dataclasses
 import logging
 import sys
 import time
@@ -119,7 +120,7 @@ async def run_mavlink(
             extra = {
                 "mavlink": {
                     "vehicles": len(rt.cc.store.records),
-                    "link": vars(rt.cc.peers[0].counters),
+                    "link": dataclasses.asdict(rt.cc.peers[0].counters),
                     "events": [
                         {
                             "t_s": e.t_s,

@@ -272,7 +272,9 @@ class FlockingProgram:
             uavs = self._usable(VehicleKind.UAV)
             status = self._status(ugvs)
             if len(status.ids):
-                plan = await asyncio.to_thread(self.controller.plan_ugvs, target, status)
+                # Inline, not in a thread: a numpy-heavy planner thread fighting the event loop
+                # for the GIL measured 3-6x slower per step here than running it inline.
+                plan = self.controller.plan_ugvs(target, status)
                 self.last_plan = plan
                 self.recorder.record_control_step(target, plan.compute_s)
                 self._send_plan(plan, {numeric_id(s.id): s for s in ugvs}, uavs)
