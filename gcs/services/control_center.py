@@ -91,6 +91,7 @@ class ControlCenter:
         self._bg: set[asyncio.Task] = set()
         self.store.on_event(self._on_event)
         self.on_discovered: list[Callable[[VehicleId], object]] = []
+        self._configured: dict[VehicleId, asyncio.Event] = {}
 
     # -- lifecycle -----------------------------------------------------------------------------
     async def start(self) -> ControlCenter:
@@ -213,9 +214,25 @@ class ControlCenter:
             for cb in self.on_discovered:
                 cb(ev.vehicle)
 
+    def _configured_event(self, vid: VehicleId) -> asyncio.Event:
+        ev = self._configured.get(vid)
+        if ev is None:
+            ev = self._configured[vid] = asyncio.Event()
+        return ev
+
+    async def wait_configured(self, vids: list[VehicleId] | None = None) -> None:
+        """Until the discovery requests (identity, home, telemetry rates) of vids are done."""
+        for vid in vids if vids is not None else list(self.store.records):
+            await self._configured_event(vid).wait()
+
     async def _configure(self, vid: VehicleId) -> None:
         """Identity, home, and telemetry rates for a newly discovered vehicle."""
-        await self.commander.request_message([vid], mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
-        await self.commander.request_message([vid], mav.MAVLINK_MSG_ID_HOME_POSITION)
-        for req in self.telemetry_requests:
-            await self.commander.set_message_interval([vid], req.msg_id, req.rate_hz)
+        ev = self._configured_event(vid)
+        ev.clear()
+        try:
+            await self.commander.request_message([vid], mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
+            await self.commander.request_message([vid], mav.MAVLINK_MSG_ID_HOME_POSITION)
+            for req in self.telemetry_requests:
+                await self.commander.set_message_interval([vid], req.msg_id, req.rate_hz)
+        finally:
+            ev.set()

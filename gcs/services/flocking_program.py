@@ -221,6 +221,8 @@ class FlockingProgram:
         ugvs, uavs = await self._await_fleet()
         ugv_ids = [s.id for s in ugvs]
         uav_ids = [s.id for s in uavs]
+        with contextlib.suppress(TimeoutError):  # rates already requested; don't block forever
+            await asyncio.wait_for(self.cc.wait_configured(ugv_ids + uav_ids), 10.0)
         self.t_start = self.cc.clock.now_s()
         first = self.controller.plan_ugvs(0.0, self._status(ugvs))
         self.last_plan = first
