@@ -1,0 +1,68 @@
+"""The FastAPI app factory: REST under /api/v1, the stream, the dashboard, guards.
+
+Guards, outermost first: trusted Host header (DNS rebinding), request-size limit, CORS only
+when origins are configured (closed by default), bearer token on mutating routes. Any
+unexpected exception becomes a JSON 500 and a log line; the process keeps serving.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from fastapi import FastAPI, Request
+from fastapi.middleware.cors import CORSMiddleware
+from fastapi.responses import JSONResponse
+from starlette.middleware.trustedhost import TrustedHostMiddleware
+
+from gcs.api import routes_mission_data, routes_missions, routes_vehicles, routes_web
+from gcs.api.auth import check_token_text
+from gcs.api.context import ApiContext, ApiSettings
+from gcs.api.limits import BodySizeLimit
+from gcs.api.stream import StreamHub
+from gcs.services.runtime import GcsRuntime
+
+log = logging.getLogger(__name__)
+
+API_PREFIX = "/api/v1"
+
+
+async def _internal_error(request: Request, exc: Exception) -> JSONResponse:
+    log.exception("unhandled error on %s %s", request.method, request.url.path, exc_info=exc)
+    return JSONResponse(
+        {"detail": f"internal error ({type(exc).__name__}); see the GCS log"}, status_code=500
+    )
+
+
+def create_app(runtime: GcsRuntime, settings: ApiSettings) -> FastAPI:
+    """The ASGI app serving one runtime."""
+    app = FastAPI(
+        title="swarmgcs control center",
+        version="1",
+        description="REST mission API of the swarmgcs ground-control station. Mutating "
+        "routes need `Authorization: Bearer <token>`. The live stream is the WebSocket "
+        f"{API_PREFIX}/stream (documented in gcs/api/stream.py).",
+        openapi_url="/openapi.json",
+        docs_url="/docs",
+        redoc_url=None,
+    )
+    hub = StreamHub(runtime, stream_hz=settings.stream_hz)
+    ctx = ApiContext(runtime=runtime, settings=settings, hub=hub)
+    hub.viser_port = lambda: ctx.viser_port
+    app.state.ctx = ctx
+    app.state.api_token = check_token_text(settings.token, "api token").encode("ascii")
+    app.include_router(routes_vehicles.router, prefix=API_PREFIX)
+    app.include_router(routes_missions.router, prefix=API_PREFIX)
+    app.include_router(routes_mission_data.router, prefix=API_PREFIX)
+    app.include_router(routes_web.router)
+    routes_web.mount_static(app, settings.web_dir)
+    app.add_exception_handler(Exception, _internal_error)
+    if settings.cors_origins:
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=list(settings.cors_origins),
+            allow_methods=["GET", "POST"],
+            allow_headers=["Authorization", "Content-Type"],
+        )
+    app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
+    app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts())
+    return app

@@ -1,0 +1,154 @@
+"""GET /health, /vehicles, /vehicles/{id}; POST /vehicles/{id}/commands, /fleet/commands."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from importlib.metadata import PackageNotFoundError, version
+
+from fastapi import APIRouter, Depends, HTTPException, status
+
+from gcs.api.auth import require_token
+from gcs.api.context import Ctx, known_vehicle
+from gcs.api.schemas import (
+    CommandRequest,
+    CommandResponse,
+    ErrorOut,
+    FleetCommandRequest,
+    Health,
+    VehicleList,
+    VehicleOut,
+)
+from gcs.api.serialize import command_result_dict, vehicle_dict
+from gcs.domain.ids import VehicleId
+from gcs.domain.state import LinkState
+from gcs.services.commander import Commander, CommandResult
+
+router = APIRouter()
+
+E401 = {401: {"model": ErrorOut, "description": "missing or wrong bearer token"}}
+E404 = {404: {"model": ErrorOut, "description": "unknown id"}}
+
+try:
+    _VERSION = version("swarmgcs")
+except PackageNotFoundError:  # running from a source tree without metadata
+    _VERSION = "0"
+
+
+@router.get("/health", response_model=Health, tags=["health"])
+async def health(ctx: Ctx) -> dict:
+    """Is the control center up, and what does it see."""
+    rt = ctx.runtime
+    snap = rt.cc.store.snapshot()
+    active = rt.missions.active()
+    return {
+        "status": "ok",
+        "version": _VERSION,
+        "scenario": rt.scenario.name,
+        "time_s": rt.cc.clock.now_s(),
+        "time_scale": rt.cc.clock.time_scale,
+        "vehicles": len(snap),
+        "connected": sum(s.link_state == LinkState.CONNECTED for s in snap.values()),
+        "links": [f"{h}:{p}" for h, p in rt.cc.addresses],
+        "active_mission": None if active is None else active.id,
+        "truth_available": rt.truth is not None,
+        "viser_port": ctx.viser_port,
+    }
+
+
+@router.get("/vehicles", response_model=VehicleList, tags=["vehicles"])
+async def list_vehicles(ctx: Ctx) -> dict:
+    """Every vehicle ever discovered (lost ones included, with link_state 'lost')."""
+    now = ctx.runtime.cc.clock.now_s()
+    states = sorted(ctx.runtime.cc.store.snapshot().values(), key=lambda s: s.id)
+    return {"time_s": now, "vehicles": [vehicle_dict(s, now) for s in states]}
+
+
+@router.get("/vehicles/{vehicle_id}", response_model=VehicleOut, responses=E404, tags=["vehicles"])
+async def get_vehicle(vehicle_id: str, ctx: Ctx) -> dict:
+    """One vehicle: state, link status, mode, armed, last seen."""
+    vid = known_vehicle(ctx, vehicle_id, ["path", "vehicle_id"])
+    state = ctx.runtime.cc.store.state(vid)
+    assert state is not None
+    return vehicle_dict(state, ctx.runtime.cc.clock.now_s())
+
+
+async def run_command(
+    commander: Commander, vids: Sequence[VehicleId], req: CommandRequest
+) -> list[CommandResult]:
+    """Dispatch a named command to the commander (each vehicle retried until its ACK)."""
+    if not vids:
+        return []
+    if req.command == "arm":
+        return await commander.arm(vids, force=req.force)
+    if req.command == "disarm":
+        return await commander.disarm(vids, force=req.force)
+    if req.command == "takeoff":
+        alt = math.nan if req.alt_amsl_m is None else req.alt_amsl_m
+        return await commander.takeoff(vids, alt)
+    if req.command == "land":
+        return await commander.land(vids)
+    if req.command == "hold":
+        return await commander.hold(vids)
+    return await commander.rtl(vids)
+
+
+def _response(results: list[CommandResult]) -> dict:
+    ok = sum(r.ok for r in results)
+    return {
+        "results": [command_result_dict(r) for r in results],
+        "accepted": ok,
+        "rejected": len(results) - ok,
+    }
+
+
+@router.post(
+    "/vehicles/{vehicle_id}/commands",
+    response_model=CommandResponse,
+    responses={**E401, **E404},
+    tags=["vehicles"],
+    dependencies=[Depends(require_token)],
+)
+async def vehicle_command(vehicle_id: str, req: CommandRequest, ctx: Ctx) -> dict:
+    """Send one command to one vehicle; answers with its COMMAND_ACK result."""
+    vid = known_vehicle(ctx, vehicle_id, ["path", "vehicle_id"])
+    return _response(await run_command(ctx.runtime.cc.commander, [vid], req))
+
+
+@router.post(
+    "/fleet/commands",
+    response_model=CommandResponse,
+    responses={**E401, **E404},
+    tags=["vehicles"],
+    dependencies=[Depends(require_token)],
+)
+async def fleet_command(req: FleetCommandRequest, ctx: Ctx) -> dict:
+    """Send one command to many vehicles at once; answers with each one's result."""
+    store = ctx.runtime.cc.store
+    if req.vehicles is not None:
+        vids = [known_vehicle(ctx, t, ["body", "vehicles", i]) for i, t in enumerate(req.vehicles)]
+        if req.kind is not None:
+            vids = [v for v in vids if store.state(v).kind.value == req.kind]  # type: ignore[union-attr]
+    else:
+        snap = store.snapshot()
+        vids = sorted(
+            vid
+            for vid, s in snap.items()
+            if s.link_state == LinkState.CONNECTED
+            and (req.kind is None or s.kind.value == req.kind)
+        )
+    if len(set(vids)) != len(vids):
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, detail=_dup_detail(vids))
+    return _response(await run_command(ctx.runtime.cc.commander, vids, req))
+
+
+def _dup_detail(vids: list[VehicleId]) -> list[dict]:
+    seen: set[VehicleId] = set()
+    dups = sorted({str(v) for v in vids if v in seen or seen.add(v)})  # type: ignore[func-returns-value]
+    return [
+        {
+            "loc": ["body", "vehicles"],
+            "msg": f"vehicle(s) listed twice: {', '.join(dups)}",
+            "type": "value_error",
+        }
+    ]
