@@ -225,6 +225,8 @@ class SimRunner:
             sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             try:
                 sock.setblocking(False)
+                with contextlib.suppress(OSError):  # absorb bursts (capped by rmem_max)
+                    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
                 sock.bind((bind_host, 0))
             except OSError:
                 sock.close()

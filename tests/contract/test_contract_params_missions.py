@@ -1,4 +1,4 @@
-"""Parameter protocol (the real tunables, effective) and mission protocol (upload, download, fly)."""
+"""Parameter protocol (real tunables, effective) and mission protocol (upload, download, fly)."""
 
 from __future__ import annotations
 
