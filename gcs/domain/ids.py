@@ -14,6 +14,16 @@ class VehicleId(NamedTuple):
     def __str__(self) -> str:
         return f"{self.link}-{self.sysid}"
 
+    @property
+    def numeric(self) -> int:
+        """One integer per vehicle across links (planners key vehicles by int)."""
+        return self.link * 256 + self.sysid
+
+    @classmethod
+    def from_numeric(cls, value: int) -> VehicleId:
+        """Inverse of numeric."""
+        return cls(int(value) // 256, int(value) % 256)
+
     @classmethod
     def parse(cls, text: str) -> VehicleId:
         """Inverse of str(); a bare number means link 0. ValueError names the bad text."""

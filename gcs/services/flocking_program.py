@@ -31,6 +31,7 @@ from gcs.domain.ids import VehicleId
 from gcs.domain.state import LinkState, VehicleKind, VehicleState
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.control_center import ControlCenter
+from gcs.services.planner_process import PlannerProcess
 from gcs.swarm.delay_buffers import UgvStatus
 from gcs.swarm.flocking_controller import FlockingController, UavStates, UgvPlan
 from gcs.swarm.flocking_metrics import FlockingRecorder
@@ -40,11 +41,6 @@ log = logging.getLogger(__name__)
 VELOCITY_MASK = 3527  # SET_POSITION_TARGET_LOCAL_NED: velocity only (DESIGN.md section 3)
 MAX_SEQUENCE = 8  # SWARM_ACCEL_SEQUENCE carries up to 8 elements
 FOLLOW_POS_VEL = 3  # FOLLOW_TARGET.est_capabilities: position | velocity
-
-
-def numeric_id(vid: VehicleId) -> int:
-    """The controller's integer id for a vehicle (unique across links)."""
-    return vid.link * 256 + vid.sysid
 
 
 def uav_state_row(s: VehicleState) -> list[float]:
@@ -71,7 +67,11 @@ class FlockingProgram:
         self.scenario = scenario
         self.cfg = scenario.flocking
         self.cc = cc
+        # Guidance and the leader's path are cheap and stateless: computed here. The RHC (with
+        # its status buffer and input-buffer replica) lives in the planner process.
         self.controller = FlockingController(self.cfg, scenario.ugv, scenario.uav, seed)
+        self._planner_args = (self.cfg, scenario.ugv, scenario.uav, seed)
+        self.planner: PlannerProcess | None = None
         self.recorder = FlockingRecorder(self.cfg.d_m, self.cfg.range_m)
         self.origin = GeoOrigin(scenario.home.lat_deg, scenario.home.lon_deg, scenario.home.alt_m)
         self.t_start: float | None = None
@@ -150,7 +150,7 @@ class FlockingProgram:
             if s.pos_received_s is not None and now - s.pos_received_s > stale_after:
                 self.skipped_stale += 1
                 continue
-            rows.append((numeric_id(s.id), s, self._to_mission(s.pos_time_s, s.clock_offset_s)))
+            rows.append((s.id.numeric, s, self._to_mission(s.pos_time_s, s.clock_offset_s)))
         return UgvStatus(
             ids=np.array([r[0] for r in rows], dtype=np.int64),
             pos_ne_m=np.array([r[1].pos_ned_m[:2] for r in rows], dtype=float).reshape(-1, 2),
@@ -223,10 +223,16 @@ class FlockingProgram:
         uav_ids = [s.id for s in uavs]
         with contextlib.suppress(TimeoutError):  # rates already requested; don't block forever
             await asyncio.wait_for(self.cc.wait_configured(ugv_ids + uav_ids), 10.0)
+        self.planner = PlannerProcess(
+            "gcs.swarm.flocking_controller:FlockingController", *self._planner_args
+        )
+        await self.planner.ready()  # spawn + imports take seconds: not on mission time
+        ugvs = self._usable(VehicleKind.UGV) or ugvs
+        uavs = self._usable(VehicleKind.UAV) or uavs
         self.t_start = self.cc.clock.now_s()
-        first = self.controller.plan_ugvs(0.0, self._status(ugvs))
+        first = await self.planner.call("plan_ugvs", 0.0, self._status(ugvs))
         self.last_plan = first
-        self._send_plan(first, {numeric_id(s.id): s for s in ugvs}, uavs)
+        self._send_plan(first, {s.id.numeric: s for s in ugvs}, uavs)
         for s in uavs:  # hold course until the first guidance step
             vel = s.vel_ned_m_s
             assert vel is not None
@@ -258,6 +264,7 @@ class FlockingProgram:
             for t in tasks:
                 with contextlib.suppress(asyncio.CancelledError, Exception):
                     await t
+            self.planner.close()
         return f"flew {self.scenario.duration_s:g} s of mission time"
 
     async def _plan_loop(self) -> None:
@@ -274,12 +281,11 @@ class FlockingProgram:
             uavs = self._usable(VehicleKind.UAV)
             status = self._status(ugvs)
             if len(status.ids):
-                # Inline, not in a thread: a numpy-heavy planner thread fighting the event loop
-                # for the GIL measured 3-6x slower per step here than running it inline.
-                plan = self.controller.plan_ugvs(target, status)
+                assert self.planner is not None
+                plan = await self.planner.call("plan_ugvs", target, status)
                 self.last_plan = plan
                 self.recorder.record_control_step(target, plan.compute_s)
-                self._send_plan(plan, {numeric_id(s.id): s for s in ugvs}, uavs)
+                self._send_plan(plan, {s.id.numeric: s for s in ugvs}, uavs)
             k = max(k + 1, int(self.mission_time() / period) + 1)
 
     async def _guidance_loop(self) -> None:
@@ -290,7 +296,7 @@ class FlockingProgram:
             plan = self.last_plan
             if uavs and plan is not None:
                 states = UavStates(
-                    np.array([numeric_id(s.id) for s in uavs], dtype=np.int64),
+                    np.array([s.id.numeric for s in uavs], dtype=np.int64),
                     np.array([uav_state_row(s) for s in uavs], dtype=float),
                 )
                 cmd = self.controller.guide_uavs(self.mission_time(), states, plan.centre)
@@ -346,12 +352,10 @@ class FlockingProgram:
             self._paused_total += self.cc.clock.now_s() - self._paused_at
             self._paused_at = None
         ugvs = self._usable(VehicleKind.UGV)
-        if ugvs:
-            plan = self.controller.plan_ugvs(self.mission_time(), self._status(ugvs))
+        if ugvs and self.planner is not None:
+            plan = await self.planner.call("plan_ugvs", self.mission_time(), self._status(ugvs))
             self.last_plan = plan
-            self._send_plan(
-                plan, {numeric_id(s.id): s for s in ugvs}, self._usable(VehicleKind.UAV)
-            )
+            self._send_plan(plan, {s.id.numeric: s for s in ugvs}, self._usable(VehicleKind.UAV))
         for s in self._usable(VehicleKind.UAV):
             vel = s.vel_ned_m_s
             assert vel is not None
@@ -361,6 +365,8 @@ class FlockingProgram:
 
     async def abort(self) -> None:
         """Leave everything safe: rovers stop, UAVs loiter."""
+        if self.planner is not None:
+            self.planner.close()
         self.cc.setpoints.clear()
         await self.cc.commander.hold(self._fleet_ids())
 
@@ -417,7 +423,7 @@ class FlockingProgram:
             path.append(pos.copy())
         stacked = np.stack(path, axis=1)  # (N, L+1, 2)
         for row, uid in enumerate(plan.ids.tolist()):
-            vid = VehicleId(int(uid) // 256, int(uid) % 256)
+            vid = VehicleId.from_numeric(uid)
             planned[str(vid)] = stacked[row].round(2).tolist()
         return {
             "leader": {"pos_ne_m": np.asarray(lp).tolist(), "vel_ne_m_s": np.asarray(lv).tolist()},

@@ -1,0 +1,422 @@
+"""The cooperative search mission (chapter 6.3) on the live MAVLink fleet.
+
+Each SWARM_SEARCH_OBS part a UAV sends is ingested into the extended search map as it arrives
+(parts are self-contained: the cells listed were seen, with their reports), stamped in mission
+time through the UAV's clock offset. Every decision period the same `SearchController` the
+direct engine uses plans the next track points of every UAV from their telemetry; between
+decisions each UAV is flown along its plan by velocity setpoints (the plan's heading plus a
+bounded cross-/along-track correction, altitude held on the UAV's layer); the simulated
+autopilot limits the turn to the airframe's R_min.
+
+The control center never sees ground truth. What needs it (which detection is which target)
+is scored after the mission by the engine, from the simulator's truth log.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from gcs.config.scenario import Scenario
+from gcs.domain.ids import VehicleId
+from gcs.domain.state import LinkState, VehicleKind, VehicleState
+from gcs.link.codec import MAVLinkMessage
+from gcs.link.dialect import swarmgcs as mav
+from gcs.services.control_center import ControlCenter
+from gcs.swarm.search_controller import SearchController, UavSearchState
+from gcs.swarm.search_map import Detection
+from gcs.swarm.search_plan import TrackPlan, track_velocity_command
+
+log = logging.getLogger(__name__)
+
+VELOCITY_MASK = 3527
+GUIDANCE_HZ = 5.0
+SAMPLE_PERIOD_S = 10.0
+ALTITUDE_GAIN_1_S = 0.2
+CLIMB_MAX_M_S = 10.0
+CHECKPOINTS_S = (600.0, 1200.0, 1800.0, 2400.0, 3000.0, 3600.0, 4800.0, 6000.0, 7200.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Declared:
+    """A detection the map declared (or updated), in mission time, with the UAV clock offset
+    that maps it back to vehicle (simulator) time for scoring."""
+
+    t_s: float
+    vehicle_t_s: float
+    detection: Detection
+
+
+class SearchProgram:
+    """DE-RHC (or a baseline) search over MAVLink."""
+
+    kind = "search"
+
+    def __init__(self, scenario: Scenario, cc: ControlCenter, seed: int) -> None:
+        if scenario.search is None or scenario.world is None:
+            raise ValueError("scenario needs [search] and [world] sections")
+        self.scenario = scenario
+        self.cfg = scenario.search
+        self.world = scenario.world
+        self.cc = cc
+        # Prior information only: area, threat zones, sensor model, search.prior. Never targets.
+        self.controller = SearchController(
+            self.cfg, self.world.area, self.world.threats, self.world.sensor, scenario.uav, seed
+        )
+        self.t_start: float | None = None
+        self._paused_total = 0.0
+        self._paused_at: float | None = None
+        self._resumed = asyncio.Event()
+        self._resumed.set()
+        self.plans: dict[int, TrackPlan] = {}
+        self.declared: list[Declared] = []
+        self.samples: dict[str, list[float]] = {
+            "t_s": [],
+            "coverage_fraction": [],
+            "entropy_bits": [],
+            "detections": [],
+        }
+        self.observations = 0
+        self.rejected = 0
+        self.path_length_m = 0.0
+        self.violations = 0
+        self._inside: dict[VehicleId, bool] = {}
+        self._last_pos: dict[VehicleId, tuple[float, float, float]] = {}
+        self.tracks: dict[str, list[Any]] = {"t_s": [], "uav_pos_ned_m": [], "uav_ids": []}
+        self._ids: list[VehicleId] = []
+        self._untap = cc.ingest.tap("SWARM_SEARCH_OBS", self._on_obs)
+
+    # -- time ------------------------------------------------------------------------------------
+    def mission_time(self, now_s: float | None = None) -> float:
+        """Mission seconds since start, pauses excluded."""
+        now = self.cc.clock.now_s() if now_s is None else now_s
+        if self.t_start is None:
+            return 0.0
+        paused = self._paused_total + (0.0 if self._paused_at is None else now - self._paused_at)
+        return now - self.t_start - paused
+
+    # -- observations ----------------------------------------------------------------------------
+    def _on_obs(self, vid: VehicleId, msg: MAVLinkMessage) -> None:
+        if self.t_start is None or self._paused_at is not None:
+            return
+        rec = self.cc.store.record(vid)
+        if rec is None or rec.clock_offset_s is None:
+            return
+        count = min(int(msg.count), len(msg.cells))
+        cells = np.asarray(msg.cells[:count], dtype=np.int64)
+        bits = np.unpackbits(np.asarray(msg.detected, dtype=np.uint8), bitorder="little")
+        detected = bits[:count].astype(bool)
+        vehicle_t = msg.time_usec / 1e6
+        t = self.mission_time(vehicle_t + rec.clock_offset_s)
+        try:
+            found = self.controller.ingest(vid.numeric, t, (msg.pos_n, msg.pos_e), cells, detected)
+        except ValueError as exc:
+            self.rejected += 1
+            log.warning("search observation from %s rejected: %s", vid, exc)
+            return
+        self.observations += 1
+        for det in found:
+            self.declared.append(Declared(t, vehicle_t, det))
+
+    # -- fleet -------------------------------------------------------------------------------------
+    def _uavs(self) -> list[VehicleState]:
+        return [
+            s
+            for s in self.cc.store.of_kind(VehicleKind.UAV)
+            if s.pos_ned_m is not None
+            and s.vel_ned_m_s is not None
+            and s.clock_offset_s is not None
+        ]
+
+    async def _await_fleet(self, timeout_s: float = 30.0) -> list[VehicleState]:
+        deadline = time.monotonic() + max(self.cc.clock.wall_s(timeout_s), 5.0)
+        while True:
+            uavs = self._uavs()
+            if len(uavs) >= self.scenario.uav.count and all(
+                "clock_synced" in s.extra for s in uavs
+            ):
+                return uavs
+            if time.monotonic() > deadline:
+                if not uavs:
+                    raise RuntimeError(f"no UAV reported a position within {timeout_s:g} s")
+                log.warning(
+                    "starting the search with %d/%d UAVs", len(uavs), self.scenario.uav.count
+                )
+                return uavs
+            await asyncio.sleep(0.05)
+
+    @staticmethod
+    def _search_state(s: VehicleState) -> UavSearchState:
+        assert s.pos_ned_m is not None and s.vel_ned_m_s is not None
+        vn, ve, _ = s.vel_ned_m_s
+        return UavSearchState(
+            (s.pos_ned_m[0], s.pos_ned_m[1]), math.atan2(ve, vn), math.hypot(vn, ve)
+        )
+
+    def _velocity_setpoint(self, vid: VehicleId, vel_ned: tuple[float, float, float]) -> None:
+        def factory() -> mav.MAVLink_message:
+            t_ms = int(self.cc.clock.now_s() * 1000) & 0xFFFFFFFF
+            return mav.MAVLink_set_position_target_local_ned_message(
+                t_ms, vid.sysid, 1, mav.MAV_FRAME_LOCAL_NED, VELOCITY_MASK,
+                0.0, 0.0, 0.0, *vel_ned, 0.0, 0.0, 0.0, 0.0, 0.0,
+            )  # fmt: skip
+
+        self.cc.setpoints.set(vid, factory)
+
+    # -- loops -------------------------------------------------------------------------------------
+    async def run(self) -> str:
+        """Take the UAVs, then decide and fly until the scenario's duration."""
+        uavs = await self._await_fleet()
+        ids = [s.id for s in uavs]
+        self._ids = ids
+        self.tracks["uav_ids"] = [str(v) for v in ids]
+        with contextlib.suppress(TimeoutError):
+            await asyncio.wait_for(self.cc.wait_configured(ids), 10.0)
+        self.t_start = self.cc.clock.now_s()
+        self._decide(uavs)
+        self._guide(uavs)
+        res = await self.cc.commander.arm(ids)
+        res += await self.cc.commander.set_mode(ids, "OFFBOARD")
+        bad = [r for r in res if not r.ok]
+        if bad:
+            log.warning(
+                "search setup: %s", ", ".join(f"{r.vehicle} {r.command} {r.result}" for r in bad)
+            )
+        tasks = [
+            self.cc.spawn(self._decision_loop(), "search-decide"),
+            self.cc.spawn(self._guidance_loop(), "search-guide"),
+            self.cc.spawn(self._sample_loop(), "search-sample"),
+        ]
+        try:
+            while self.mission_time() < self.scenario.duration_s:
+                await self.cc.clock.sleep(
+                    min(5.0, self.scenario.duration_s - self.mission_time()) + 1e-3
+                )
+                for t in tasks:
+                    if t.done() and t.exception() is not None:
+                        raise t.exception()  # type: ignore[misc]
+        finally:
+            for t in tasks:
+                t.cancel()
+            for t in tasks:
+                with contextlib.suppress(asyncio.CancelledError, Exception):
+                    await t
+        self._sample()
+        n = len(self.controller.detections())
+        return f"searched {self.scenario.duration_s:g} s; {n} detections declared"
+
+    def _decide(self, uavs: list[VehicleState]) -> None:
+        states = {s.id.numeric: self._search_state(s) for s in uavs}
+        self.plans.update(self.controller.decide(self.mission_time(), states))
+
+    def _guide(self, uavs: list[VehicleState]) -> None:
+        t = self.mission_time()
+        for s in uavs:
+            plan = self.plans.get(s.id.numeric)
+            if plan is None or s.pos_ned_m is None:
+                continue
+            vn, ve = (
+                float(x) for x in track_velocity_command(plan, np.asarray(s.pos_ned_m[:2]), t)
+            )
+            target_down = -plan.altitude_m
+            vd = float(
+                np.clip(
+                    ALTITUDE_GAIN_1_S * (target_down - s.pos_ned_m[2]),
+                    -CLIMB_MAX_M_S,
+                    CLIMB_MAX_M_S,
+                )
+            )
+            self._velocity_setpoint(s.id, (vn, ve, vd))
+
+    async def _decision_loop(self) -> None:
+        period = self.cfg.decision_period_s
+        k = 1
+        while True:
+            await self._resumed.wait()
+            wait = k * period - self.mission_time()
+            if wait > 0:
+                await self.cc.clock.sleep(wait)
+                continue
+            uavs = self._uavs()
+            if uavs:
+                self._decide(uavs)
+            k = max(k + 1, int(self.mission_time() / period) + 1)
+
+    async def _guidance_loop(self) -> None:
+        while True:
+            await self._resumed.wait()
+            self._guide(self._uavs())
+            await self.cc.clock.sleep(1.0 / GUIDANCE_HZ)
+
+    def _sample(self) -> None:
+        t = self.mission_time()
+        s = self.samples
+        s["t_s"].append(t)
+        s["coverage_fraction"].append(self.controller.coverage_fraction())
+        s["entropy_bits"].append(self.controller.entropy_bits())
+        s["detections"].append(float(len(self.controller.detections())))
+        by_id = {u.id: u.pos_ned_m for u in self._uavs()}
+        self.tracks["t_s"].append(t)
+        self.tracks["uav_pos_ned_m"].append(
+            [list(np.round(by_id[v], 1)) if v in by_id else [math.nan] * 3 for v in self._ids]
+        )
+
+    async def _sample_loop(self) -> None:
+        next_sample = 0.0
+        while True:
+            await self._resumed.wait()
+            for u in self._uavs():
+                self._odometry(u)
+            if self.mission_time() >= next_sample:
+                self._sample()
+                next_sample += SAMPLE_PERIOD_S
+            await self.cc.clock.sleep(1.0)
+
+    def _odometry(self, u: VehicleState) -> None:
+        """Path length and threat-zone entries, from telemetry against the prior zones."""
+        assert u.pos_ned_m is not None
+        last = self._last_pos.get(u.id)
+        if last is not None:
+            self.path_length_m += math.dist(last[:2], u.pos_ned_m[:2])
+        self._last_pos[u.id] = u.pos_ned_m
+        pt = np.asarray([u.pos_ned_m[:2]], dtype=float)
+        inside = any(bool(z.forbids(pt, -u.pos_ned_m[2])[0]) for z in self.world.threats)
+        if inside and not self._inside.get(u.id, False):
+            self.violations += 1
+            log.warning("%s entered a forbidden zone at %s", u.id, u.pos_ned_m)
+        self._inside[u.id] = inside
+
+    # -- lifecycle --------------------------------------------------------------------------------
+    def _fleet(self) -> list[VehicleId]:
+        return [
+            s.id
+            for s in self.cc.store.of_kind(VehicleKind.UAV)
+            if s.link_state == LinkState.CONNECTED
+        ]
+
+    async def pause(self) -> None:
+        """UAVs loiter; the map stops ageing (mission time stops)."""
+        self._resumed.clear()
+        self._paused_at = self.cc.clock.now_s()
+        self.cc.setpoints.clear()
+        await self.cc.commander.hold(self._fleet())
+
+    async def resume(self) -> None:
+        """Re-plan from where the UAVs are and fly on."""
+        if self._paused_at is not None:
+            self._paused_total += self.cc.clock.now_s() - self._paused_at
+            self._paused_at = None
+        uavs = self._uavs()
+        if uavs:
+            self._decide(uavs)
+            self._guide(uavs)
+        await self.cc.commander.set_mode(self._fleet(), "OFFBOARD")
+        self._resumed.set()
+
+    async def abort(self) -> None:
+        """UAVs loiter where they are."""
+        self._untap()
+        self.cc.setpoints.clear()
+        await self.cc.commander.hold(self._fleet())
+
+    # -- views ------------------------------------------------------------------------------------
+    def layers(self) -> dict[str, np.ndarray]:
+        """The extended search map (6.38): probability, certainty, hormone, observed."""
+        return {
+            "probability": self.controller.probability(),
+            "certainty": self.controller.certainty(),
+            "hormone": self.controller.hormone_map(),
+            "observed": self.controller.observed().astype(float),
+        }
+
+    def detections(self) -> list[dict[str, Any]]:
+        """Cells the map believes hold targets."""
+        return [
+            {
+                "id": d.id,
+                "cell": d.cell,
+                "pos_ne_m": list(d.pos_ne_m),
+                "first_s": d.first_s,
+                "last_s": d.last_s,
+                "probability": d.probability,
+                "prior_id": d.prior_id,
+            }
+            for d in self.controller.detections()
+        ]
+
+    def _coverage_at(self) -> dict[str, float | None]:
+        t = np.asarray(self.samples["t_s"])
+        cov = self.samples["coverage_fraction"]
+        out: dict[str, float | None] = {}
+        for c in CHECKPOINTS_S:
+            k = int(np.searchsorted(t, c + 1e-9, side="right")) - 1
+            out[f"{c:g}"] = (
+                float(cov[k]) if k >= 0 and len(t) and t[-1] >= c - SAMPLE_PERIOD_S else None
+            )
+        return out
+
+    def results(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """(summary, series); target keys are filled by the engine's truth scoring."""
+        dm = self.controller.decision_ms
+        summary = {
+            "coverage_fraction": self._coverage_at(),
+            "target_first_detection_s": None,
+            "targets_found": None,
+            "false_detections": None,
+            "threat_violations": self.violations,
+            "path_length_m": self.path_length_m,
+            "decision_ms_median": float(np.median(dm)) if len(dm) else None,
+        }
+        series = {k: list(v) for k, v in self.samples.items()}
+        series["tracks"] = self.tracks
+        return summary, series
+
+    def metrics(self) -> dict[str, Any]:
+        """Live view: what the control center itself knows (no truth)."""
+        s = self.samples
+        summary = {
+            "coverage_fraction": self.controller.coverage_fraction(),
+            "entropy_bits": self.controller.entropy_bits(),
+            "detections_declared": len(self.controller.detections()),
+            "observations": self.observations,
+            "threat_violations": self.violations,
+            "path_length_m": self.path_length_m,
+        }
+        series = {
+            k: [[t, v] for t, v in zip(s["t_s"], vals, strict=True)]
+            for k, vals in s.items()
+            if k != "t_s"
+        }
+        return {"summary": summary, "series": series}
+
+    def overlay(self) -> dict[str, Any]:
+        """Area, threat zones and every UAV's planned track points."""
+        area = self.world.area
+        return {
+            "area": {
+                "cells_x": area.cells_x,
+                "cells_y": area.cells_y,
+                "cell_size_m": area.cell_size_m,
+            },
+            "threats": [
+                {
+                    "id": z.id,
+                    "kind": z.kind,
+                    "polygon_ne_m": [list(p) for p in z.polygon_ne_m],
+                    "height_m": z.height_m,
+                }
+                for z in self.world.threats
+            ],
+            "planned": {
+                str(VehicleId.from_numeric(uid)): plan.points_ne_m.round(1).tolist()
+                for uid, plan in self.plans.items()
+            },
+            "mission_time_s": self.mission_time(),
+        }
