@@ -126,20 +126,21 @@ class FlockingConfig(StrictModel):
     horizon_s: float = Field(3.0, gt=0.0)
     period_s: float = Field(1.0, gt=0.0)
     control_horizon_s: float = Field(1.0, gt=0.0)
-    safety_distance_m: float = Field(7.5, ge=0.0)
+    safety_distance_m: float = Field(11.0, ge=0.0)
     n_tau: int = Field(3, ge=1)
     delay_compensation: bool = True
-    samples_per_step: int = Field(2, ge=1, le=20)
+    samples_per_step: int = Field(1, ge=1, le=20)
     consensus_weight: float = Field(1.0, ge=0.0)
     consensus_scale_m_s: float | None = Field(None, gt=0.0)
-    follow_position_scale_m: float | None = Field(None, gt=0.0)
+    follow_position_scale_m: float | None = Field(5.0, gt=0.0)
     follow_velocity_scale_m_s: float | None = Field(None, gt=0.0)
+    follow_centroid_weight: float = Field(0.5, ge=0.0)
     effort_weight: float = Field(0.01, ge=0.0)
     speed_penalty_weight: float = Field(10.0, ge=0.0)
     accel_penalty_weight: float = Field(10.0, ge=0.0)
-    barrier_weight: float = Field(100.0, ge=0.0)
+    barrier_weight: float = Field(1000.0, ge=0.0)
     pair_margin_m: float = Field(10.0, ge=0.0)
-    assumed_downlink_delay_s: float = Field(0.0, ge=0.0)
+    assumed_downlink_delay_s: float | None = Field(None, ge=0.0)
     pso: PsoConfig = PsoConfig()
     gradient: GradientConfig = GradientConfig()
     memetic: MemeticConfig = MemeticConfig()
@@ -149,6 +150,10 @@ class FlockingConfig(StrictModel):
 
     @model_validator(mode="after")
     def _horizons(self) -> FlockingConfig:
+        if self.safety_distance_m >= self.d_m:
+            raise ValueError(
+                f"safety_distance_m ({self.safety_distance_m}) must be below d_m ({self.d_m})"
+            )
         if self.control_horizon_s > self.horizon_s:
             raise ValueError(
                 f"control_horizon_s ({self.control_horizon_s}) must not exceed "
@@ -160,6 +165,14 @@ class FlockingConfig(StrictModel):
                 f"horizon_s ({self.horizon_s}) must be a whole number of period_s ({self.period_s})"
             )
         return self
+
+    @property
+    def initial_downlink_delay_s(self) -> float:
+        """Delay to plan for before the rovers' reports measure it: the design maximum
+        n_tau * T unless `assumed_downlink_delay_s` says otherwise."""
+        if self.assumed_downlink_delay_s is not None:
+            return self.assumed_downlink_delay_s
+        return self.n_tau * self.period_s
 
     @property
     def range_m(self) -> float:

@@ -17,6 +17,7 @@ our reading of them and are what the tests pin down.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Literal
 
@@ -33,15 +34,26 @@ _EPS = 1e-9
 
 @dataclass(frozen=True)
 class UgvStatus:
-    """UGV states as received: ids (N,), NE positions and velocities (N, 2), vehicle stamps (N,)."""
+    """UGV states as received: ids (N,), NE positions and velocities (N, 2), vehicle stamps (N,).
+
+    `active_plan_id` (N,), optional, is the plan each rover was executing at its stamp
+    (SWARM_SEQUENCE_STATUS.plan_id; 0 or -1: none); it lets the control center measure the
+    downlink delay.
+    """
 
     ids: IntArray
     pos_ne_m: Array
     vel_ne_m_s: Array
     stamp_s: Array
+    active_plan_id: IntArray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.ids)
+        if self.active_plan_id is not None and np.shape(self.active_plan_id) != (n,):
+            raise ValueError(
+                f"UgvStatus.active_plan_id must have shape ({n},), "
+                f"got {np.shape(self.active_plan_id)}"
+            )
         for name, shape in (("pos_ne_m", (n, 2)), ("vel_ne_m_s", (n, 2)), ("stamp_s", (n,))):
             if np.shape(getattr(self, name)) != shape:
                 raise ValueError(
@@ -209,6 +221,60 @@ class ControlInputBuffer:
         """Plan ids currently stored, newest first."""
         ids = self._fleet.plan_id[0]
         return sorted((int(i) for i in ids if i >= 0), reverse=True)
+
+
+class DownlinkDelayEstimator:
+    """Control center -> UGV delay (tau_cg) measured from the rovers' own reports.
+
+    A rover executes the newest plan that covers now from the moment it arrives, so the first
+    report (by vehicle stamp) in which rover i names plan p bounds p's delay from above within
+    one telemetry period: sample = stamp - send time of p. The estimate is a high quantile of
+    the recent samples (random delays must be covered), or `assumed_s` before any sample.
+    """
+
+    def __init__(self, assumed_s: float, quantile: float = 0.9, window: int = 60) -> None:
+        if not 0.0 <= quantile <= 1.0:
+            raise ValueError(f"quantile must be in [0, 1], got {quantile}")
+        self.assumed_s = assumed_s
+        self.quantile = quantile
+        self._samples: deque[float] = deque(maxlen=window)
+        self._sent_s: dict[int, float] = {}
+        self._newest_seen: dict[int, int] = {}
+
+    def sent(self, plan_id: int, t_s: float) -> None:
+        """Record when a plan left the control center."""
+        self._sent_s[int(plan_id)] = float(t_s)
+        if len(self._sent_s) > 256:
+            for old in sorted(self._sent_s)[:-128]:
+                del self._sent_s[old]
+
+    def observe(self, status: UgvStatus) -> None:
+        """Take the executed-plan reports of a status batch."""
+        if status.active_plan_id is None:
+            return
+        for uid, pid, stamp in zip(
+            np.asarray(status.ids).tolist(),
+            np.asarray(status.active_plan_id).tolist(),
+            np.asarray(status.stamp_s).tolist(),
+            strict=True,
+        ):
+            if pid <= 0 or pid <= self._newest_seen.get(uid, 0):
+                continue
+            self._newest_seen[uid] = pid
+            sent = self._sent_s.get(pid)
+            if sent is not None and stamp >= sent:
+                self._samples.append(stamp - sent)
+
+    @property
+    def samples(self) -> int:
+        """How many delay samples the estimate rests on."""
+        return len(self._samples)
+
+    def estimate_s(self) -> float:
+        """The delay to plan for."""
+        if not self._samples:
+            return self.assumed_s
+        return float(np.quantile(np.asarray(self._samples), self.quantile))
 
 
 def brake_acceleration(vel_ne_m_s: Array, accel_max_m_s2: float, dt_s: float) -> Array:

@@ -15,6 +15,7 @@ on each UAV with its own centre buffer.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -26,6 +27,7 @@ from gcs.config.flocking import FlockingConfig
 from gcs.config.vehicles import UavFleetConfig, UgvFleetConfig
 from gcs.swarm.apf import ApfPlanner
 from gcs.swarm.delay_buffers import (
+    DownlinkDelayEstimator,
     FleetInputBuffer,
     StatusBuffer,
     UgvCentre,
@@ -39,11 +41,16 @@ from gcs.swarm.uav_guidance import GuidanceParams, UavCommand, guide_uavs
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
+MAX_SEQUENCE = 8  # elements in one SWARM_ACCEL_SEQUENCE
+_LEAD_TOLERANCE = 0.2  # periods: a smaller measured delay is taken as none
+
 
 @dataclass(frozen=True)
 class UgvPlan:
     """One control step's output. acc_ne_m_s2[k, l] is UGV ids[k]'s element l, valid on
-    [t0_s + l dt_s, t0_s + (l + 1) dt_s) of vehicle time."""
+    [t0_s + l dt_s, t0_s + (l + 1) dt_s) of vehicle time. The first `lead_steps` elements are
+    the committed ones; predicted_* are the states the optimization started from (at
+    t0_s + lead_steps dt_s); `centre` is the group centre to send to the UAVs."""
 
     plan_id: int
     t0_s: float
@@ -51,6 +58,7 @@ class UgvPlan:
     ids: IntArray
     acc_ne_m_s2: Array
     centre: UgvCentre
+    lead_steps: int
     predicted_pos_ne_m: Array
     predicted_vel_ne_m_s: Array
     leader_pos_ne_m: Array
@@ -92,7 +100,9 @@ class FlockingController:
         else:
             self.planner = RhcPlanner(cfg, ugv.accel_max_m_s2, ugv.speed_max_m_s, seed)
         self.status = StatusBuffer()
+        self.delay = DownlinkDelayEstimator(cfg.initial_downlink_delay_s)
         self.plan_id = 0
+        self._last_start_s = 0.0
         self._last: UgvPlan | None = None
         self._replica: FleetInputBuffer | None = None
         self._replica_ids: IntArray = np.zeros(0, dtype=np.int64)
@@ -106,51 +116,90 @@ class FlockingController:
         """The virtual leader's planned position and velocity at t_s."""
         return self.leader.state(t_s)
 
+    def ingest(self, status: UgvStatus) -> int:
+        """Take UGV reports as they arrive (status buffer and downlink-delay estimate)."""
+        self.delay.observe(status)
+        return self.status.update(status)
+
+    def lead_steps(self) -> int:
+        """m: periods of the new plan to commit (0 without compensation or delay).
+
+        m = floor(tau / T) + 1 makes the plan arrive strictly inside its committed part, where
+        it agrees with the plans the rover already holds, so the exact arrival instant (known
+        only to a telemetry period) cannot make prediction and execution disagree; measured
+        delays below `_LEAD_TOLERANCE` T count as none. Capped so the sequence fits one
+        SWARM_ACCEL_SEQUENCE (8 elements).
+        """
+        if not self.cfg.delay_compensation:
+            return 0
+        ratio = self.delay.estimate_s() / self.cfg.period_s
+        m = 0 if ratio < _LEAD_TOLERANCE else math.floor(ratio) + 1
+        return int(np.clip(m, 0, MAX_SEQUENCE - self.cfg.horizon_steps))
+
     def plan_ugvs(self, now_s: float, status: UgvStatus | None = None) -> UgvPlan:
-        """One control step at now_s for every UGV the status buffer holds (or `status` lists)."""
+        """One control step at now_s for every UGV the status buffer holds (or `status` lists).
+
+        With compensation the sequence is [m committed elements, K optimized, extension]: the
+        first m are what each rover executes anyway until this plan arrives (from the plans
+        it holds), and the optimization starts from the state predicted at now + m T, so the
+        plan is consistent whether it arrives early or late (6.2.5).
+        """
         started = time.perf_counter()
         if status is not None:
-            self.status.update(status)
+            self.ingest(status)
         ids = None if status is None else np.asarray(status.ids, dtype=np.int64)
         held = self.status.snapshot(ids)
         if len(held.ids) == 0:
             raise ValueError("plan_ugvs needs at least one UGV status")
         replica = self._replica_for(held.ids)
+        dt = self.cfg.period_s
+        committed_list: list[Array] = []
+        for k in range(self.lead_steps()):
+            acc_k, covered, _, _ = replica.select(now_s + (k + 0.5) * dt)
+            if not covered.all():
+                break  # nothing planned there yet: optimize it instead of committing
+            committed_list.append(acc_k)
+        m = len(committed_list)
+        t_start = now_s + m * dt
         if self.cfg.delay_compensation:
-            pos, vel = predict_to(held, now_s, replica, self.accel_max_m_s2, self.speed_max_m_s)
+            pos, vel = predict_to(held, t_start, replica, self.accel_max_m_s2, self.speed_max_m_s)
+            committed = np.stack(committed_list) if m else np.zeros((0, len(held.ids), 2))
         else:
             pos, vel = held.pos_ne_m.copy(), held.vel_ne_m_s.copy()
+            committed = np.zeros((0, len(held.ids), 2))
 
         def leader(t_rel: Array) -> tuple[Array, Array]:
-            return self.leader.state(now_s + np.asarray(t_rel))
+            return self.leader.state(t_start + np.asarray(t_rel))
 
-        length = self.cfg.sequence_length
+        length = max(m + self.cfg.horizon_steps, self.cfg.sequence_length)
         if isinstance(self.planner, ApfPlanner):
-            res = self.planner.plan(pos, vel, leader, steps=length)
-            acc = res.acc_ne_m_s2
+            res = self.planner.plan(pos, vel, leader, steps=length - m)
+            optimized = res.acc_ne_m_s2
         else:
-            res = self.planner.plan(pos, vel, leader, warm_start=self._warm_start(now_s, held.ids))
-            acc = self._extend(res.acc_ne_m_s2, now_s, length)
-        self.plan_id += 1
-        acc_by_ugv = np.ascontiguousarray(np.swapaxes(acc, 0, 1))  # (N, L, 2)
-        for row in range(len(held.ids)):
-            replica.push(
-                row,
-                self.plan_id,
-                now_s,
-                self.cfg.period_s,
-                acc_by_ugv[row],
-                available_s=now_s + self.cfg.assumed_downlink_delay_s,
+            res = self.planner.plan(
+                pos, vel, leader, warm_start=self._warm_start(t_start, held.ids)
             )
+            optimized = self._extend(res.acc_ne_m_s2, t_start, length - m)
+        acc = np.concatenate([committed, optimized], axis=0)
+        self.plan_id += 1
+        self.delay.sent(self.plan_id, now_s)
+        acc_by_ugv = np.ascontiguousarray(np.swapaxes(acc, 0, 1))  # (N, L, 2)
+        available = now_s + self.delay.estimate_s()
+        for row in range(len(held.ids)):
+            replica.push(row, self.plan_id, now_s, dt, acc_by_ugv[row], available_s=available)
         lp, lv = self.leader.state(now_s)
-        centre = UgvCentre(pos.mean(axis=0), vel.mean(axis=0), float(now_s))
+        if self.cfg.delay_compensation:
+            centre = UgvCentre(pos.mean(axis=0), vel.mean(axis=0), float(t_start))
+        else:
+            centre = UgvCentre(pos.mean(axis=0), vel.mean(axis=0), float(now_s))
         plan = UgvPlan(
             plan_id=self.plan_id,
             t0_s=float(now_s),
-            dt_s=self.cfg.period_s,
+            dt_s=dt,
             ids=held.ids.copy(),
             acc_ne_m_s2=acc_by_ugv,
             centre=centre,
+            lead_steps=m,
             predicted_pos_ne_m=pos,
             predicted_vel_ne_m_s=vel,
             leader_pos_ne_m=np.asarray(lp),
@@ -160,6 +209,7 @@ class FlockingController:
             compute_s=time.perf_counter() - started,
         )
         self._last = plan
+        self._last_start_s = t_start
         return plan
 
     def guide_uavs(
@@ -201,8 +251,9 @@ class FlockingController:
         if self._replica is None or not np.array_equal(ids, self._replica_ids):
             old, old_ids = self._replica, self._replica_ids
             mode = "timed" if self.cfg.delay_compensation else "first"
-            length = max(self.cfg.sequence_length, self.cfg.horizon_steps)
-            new = FleetInputBuffer(len(ids), self.cfg.n_tau, length, mode)
+            # Enough history to replay from the oldest stamp we may predict from.
+            slots = 2 * self.cfg.n_tau + 4
+            new = FleetInputBuffer(len(ids), slots, MAX_SEQUENCE, mode)
             if old is not None:
                 where = {int(u): r for r, u in enumerate(old_ids)}
                 for row, uid in enumerate(ids):
@@ -217,14 +268,15 @@ class FlockingController:
             self._replica, self._replica_ids = new, ids.copy()
         return self._replica
 
-    def _warm_start(self, now_s: float, ids: IntArray) -> Array | None:
-        """The previous plan, mapped by UGV id and shifted to now (zeros for new UGVs)."""
+    def _warm_start(self, t_start: float, ids: IntArray) -> Array | None:
+        """The previous optimized horizon, mapped by UGV id and shifted to t_start."""
         last = self._last
         if last is None:
             return None
         k = self.cfg.horizon_steps
-        blocks = round((now_s - last.t0_s) / last.dt_s)
-        prev = np.swapaxes(last.acc_ne_m_s2[:, :k], 0, 1)  # (K, N_prev, 2)
+        m = last.lead_steps
+        blocks = round((t_start - self._last_start_s) / last.dt_s)
+        prev = np.swapaxes(last.acc_ne_m_s2[:, m : m + k], 0, 1)  # (K, N_prev, 2)
         prev = shift_plan(prev, blocks)
         where = {int(u): r for r, u in enumerate(last.ids)}
         out = np.zeros((k, len(ids), 2))

@@ -9,7 +9,10 @@ Errata (DESIGN.md section 6):
   = sum over pairs of psi_alpha(||r_i - r_j||_sigma) (6.13, 6.16).
 - 6.18/6.20 use plain norms, which are not differentiable at 0 and bound the pull toward the
   leader. Each norm term is q_s(e) = s (sqrt(s^2 + |e|^2) - s) (pseudo-Huber: s|e| far away, the
-  chapter's norm; |e|^2 / 2 near 0) or, with s = None, |e|^2 / 2.
+  chapter's norm; |e|^2 / 2 near 0) or, with s = None, |e|^2 / 2. A squared per-agent pull
+  squeezes the lattice onto the leader and a bounded one leaves the centroid metres behind
+  (DESIGN.md: 2-9 m), so an optional term N w |centroid - leader|^2 / 2 pulls the flock as a
+  whole (the same force on every agent, no internal stress).
 - 6.6's bounds become penalties: speed above speed_max, acceleration norm above accel_max
   (the box bounds per component are enforced by the optimizers).
 - psi_alpha is bounded at contact: a barrier (safety/r - 1)^2 below the safety distance.
@@ -43,6 +46,7 @@ class CostWeights:
     consensus_scale_m_s: float | None
     follow_position_scale_m: float | None
     follow_velocity_scale_m_s: float | None
+    follow_centroid_weight: float
     effort_weight: float
     speed_penalty_weight: float
     accel_penalty_weight: float
@@ -63,6 +67,7 @@ class CostWeights:
             consensus_scale_m_s=cfg.consensus_scale_m_s,
             follow_position_scale_m=cfg.follow_position_scale_m,
             follow_velocity_scale_m_s=cfg.follow_velocity_scale_m_s,
+            follow_centroid_weight=cfg.follow_centroid_weight,
             effort_weight=cfg.effort_weight,
             speed_penalty_weight=cfg.speed_penalty_weight,
             accel_penalty_weight=cfg.accel_penalty_weight,
@@ -75,7 +80,7 @@ class CostWeights:
 
 def smooth_norm(e: Array, scale: float | None) -> tuple[Array, Array]:
     """q_s(e) over the last axis and dq/de: pseudo-Huber with scale s, or |e|^2/2 if None."""
-    sq = np.sum(e * e, axis=-1)
+    sq = e[..., 0] ** 2 + e[..., 1] ** 2 if e.shape[-1] == 2 else np.sum(e * e, axis=-1)
     if scale is None:
         return 0.5 * sq, e
     root = np.sqrt(scale * scale + sq)
@@ -230,6 +235,15 @@ class HorizonCost:
                 total += (wq * q).sum(axis=(1, 2))
                 if grad:
                     g_x[:, rows] += wq[..., None] * dq
+
+        # The group centroid follows the leader (a rigid pull: the same force on every agent).
+        if w.follow_centroid_weight > 0.0:
+            n = self.n_agents
+            e_c = x[:, :s].sum(axis=2) * (1.0 / n) - self._leader[:s, 0]  # (P, S, 2)
+            wc = w.follow_centroid_weight * self.model.weights[None, :, None]
+            total += 0.5 * n * (wc * e_c * e_c).sum(axis=(1, 2))
+            if grad:
+                g_x[:, :s] += (wc * e_c)[:, :, None, :]
 
         # Speed bound (6.6) as a penalty.
         if w.speed_penalty_weight > 0.0:

@@ -102,6 +102,7 @@ class PotentialParams:
     _table_z: Array = field(init=False, repr=False)
     _table_g: Array = field(init=False, repr=False)
     _table_dg: Array = field(init=False, repr=False)
+    _table_poly: Array = field(init=False, repr=False)
     _g_at_d: float = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -131,7 +132,14 @@ class PotentialParams:
         g = g_h + np.concatenate(([0.0], np.cumsum(pieces)))
         object.__setattr__(self, "_table_z", zs)
         object.__setattr__(self, "_table_g", g)
-        object.__setattr__(self, "_table_dg", self._phi_alpha_raw(zs))
+        dg = self._phi_alpha_raw(zs)
+        object.__setattr__(self, "_table_dg", dg)
+        h_step = zs[1] - zs[0]
+        g0, g1 = g[:-1], g[1:]
+        m0, m1 = h_step * dg[:-1], h_step * dg[1:]
+        # Hermite cubic per interval as c0 + c1 t + c2 t^2 + c3 t^3, t in [0, 1].
+        poly = np.stack([g0, m0, 3 * (g1 - g0) - 2 * m0 - m1, 2 * (g0 - g1) + m0 + m1], axis=1)
+        object.__setattr__(self, "_table_poly", np.vstack([poly, [g[-1], 0.0, 0.0, 0.0]]))
         object.__setattr__(self, "_g_at_d", float(self._antiderivative(np.array(d_sigma))))
 
     @classmethod
@@ -184,8 +192,8 @@ class PotentialParams:
         root = np.sqrt(1.0 + s * s)
         psi = 0.5 * ((a + b) * root + (a - b) * (s - c)) - self._g_at_d
         ph = 0.5 * ((a + b) * s / root + (a - b))
-        adj = np.ones_like(z)
-        dadj = np.zeros_like(z)
+        adj = np.ones(z.shape)
+        dadj = np.zeros(z.shape)
         band = z > self.h * self.r_sigma
         if band.any():
             zb = z[band]
@@ -195,8 +203,18 @@ class PotentialParams:
             adj[band] = rho
             dadj[band] = -0.5 * k * np.sin(arg) / self.r_sigma
             ph[band] = rho * ph[band]
-            psi[band] = self._antiderivative(zb) - self._g_at_d
+            psi[band] = self._band_antiderivative(zb) - self._g_at_d
         return psi, ph, adj, dadj
+
+    def _band_antiderivative(self, z: Array) -> Array:
+        """G(z) for z > h r_alpha: the Hermite table (constant beyond r_alpha)."""
+        z0 = self._table_z[0]
+        step = self._table_z[1] - z0
+        u = np.minimum((z - z0) / step, float(_HERMITE_INTERVALS))
+        k = u.astype(np.int64)
+        t = u - k
+        c = self._table_poly[k]
+        return c[:, 0] + t * (c[:, 1] + t * (c[:, 2] + t * c[:, 3]))
 
     def adjacency(self, z: Array) -> Array:
         """a_ij = rho_h(z_ij / r_alpha) in [0, 1] (6.19), z the sigma-norm distance."""

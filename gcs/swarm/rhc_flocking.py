@@ -3,8 +3,8 @@
 Optimizers (`flocking.optimizer`):
 - "pso": the chapter's method exactly (inertia-weight PSO, 20 particles, 80 iterations,
   uniform initial swarm in the acceleration box), kept as the literal baseline.
-- "gradient": L-BFGS-B on the analytic gradient, warm-started from the previous plan shifted
-  by one period.
+- "gradient": projected L-BFGS (box bounds) on the analytic gradient, warm-started from the
+  previous plan shifted by one period.
 - "memetic": a PSO that converges: the swarm is seeded with the shifted previous plan and the
   gradient solution (plus particles scattered around it) and the final gbest is polished by
   gradient steps. By construction it never ends worse than "gradient".
@@ -19,11 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
 
 from gcs.config.flocking import FlockingConfig
 from gcs.swarm.flocking_cost import CostWeights, HorizonCost, candidate_pairs
 from gcs.swarm.potentials import PotentialParams
+from gcs.swarm.projected_lbfgs import minimize_box
 from gcs.swarm.pso import pso_minimize
 from gcs.swarm.ugv_prediction import HorizonModel
 
@@ -114,21 +114,16 @@ class RhcPlanner:
 
     def _gradient(self, cost: HorizonCost, x0: Array, max_iter: int) -> tuple[Array, float]:
         shape = cost.shape
-        a = self.accel_max_m_s2
+        lo, hi = self._bounds(cost)
 
         def fun(x: Array) -> tuple[float, Array]:
             f, g = cost.value_and_grad(x.reshape(shape))
             return float(f), g.ravel()
 
-        res = minimize(
-            fun,
-            x0.ravel(),
-            jac=True,
-            method="L-BFGS-B",
-            bounds=[(-a, a)] * x0.size,
-            options={"maxiter": max_iter, "ftol": self.cfg.gradient.tolerance, "gtol": 1e-8},
+        res = minimize_box(
+            fun, x0.ravel(), lo, hi, max_iter=max_iter, ftol=self.cfg.gradient.tolerance
         )
-        return res.x, float(res.fun)
+        return res.x, res.fun
 
     def _memetic(self, cost: HorizonCost, x0: Array) -> tuple[Array, float]:
         mcfg = self.cfg.memetic
