@@ -31,6 +31,7 @@ from gcs.domain.ids import VehicleId
 from gcs.domain.state import LinkState, VehicleKind, VehicleState
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.control_center import ControlCenter
+from gcs.services.offboard import OffboardKeeper
 from gcs.services.planner_process import PlannerProcess
 from gcs.swarm.delay_buffers import UgvStatus
 from gcs.swarm.flocking_controller import FlockingController, UavStates, UgvPlan
@@ -72,6 +73,7 @@ class FlockingProgram:
         self.controller = FlockingController(self.cfg, scenario.ugv, scenario.uav, seed)
         self._planner_args = (self.cfg, scenario.ugv, scenario.uav, seed)
         self.planner: PlannerProcess | None = None
+        self.keeper: OffboardKeeper | None = None
         self.recorder = FlockingRecorder(self.cfg.d_m, self.cfg.range_m)
         self.origin = GeoOrigin(scenario.home.lat_deg, scenario.home.lon_deg, scenario.home.alt_m)
         self.t_start: float | None = None
@@ -245,7 +247,10 @@ class FlockingProgram:
                 "flocking setup: %s",
                 ", ".join(f"{r.vehicle} {r.command} {r.result}" for r in failed),
             )
+        mission_ids = ugv_ids + uav_ids
+        self.keeper = OffboardKeeper(self.cc, lambda: mission_ids, self._resumed)
         tasks = [
+            self.cc.spawn(self.keeper.run(), "flocking-offboard"),
             self.cc.spawn(self._plan_loop(), "flocking-plan"),
             self.cc.spawn(self._guidance_loop(), "flocking-guidance"),
             self.cc.spawn(self._metrics_loop(), "flocking-metrics"),

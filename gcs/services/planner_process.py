@@ -11,9 +11,9 @@ worker is deterministic (same controller, same seed, same call order) and dies w
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import importlib
 import multiprocessing as mp
+import queue
 import threading
 from collections.abc import Callable
 from multiprocessing.connection import Connection
@@ -59,9 +59,23 @@ class PlannerProcess:
         self._next = 0
         self._pending: dict[int, asyncio.Future] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
-        self._send_lock = threading.Lock()
+        # Sends go through one thread: a busy worker stops reading, the pipe fills, and a
+        # blocking send on the event loop would stall ingest and heartbeats for seconds.
+        self._outbox: queue.SimpleQueue[object] = queue.SimpleQueue()
+        self._sender = threading.Thread(target=self._send_forever, name="planner-send", daemon=True)
+        self._sender.start()
         self.cast_errors: list[str] = []
         self.on_cast_error: Callable[[str], Any] | None = None
+
+    def _send_forever(self) -> None:
+        while True:
+            item = self._outbox.get()
+            try:
+                self._conn.send(item)
+            except (OSError, ValueError):
+                return
+            if item is None:
+                return
 
     def _ensure_reader(self) -> None:
         if self._loop is None:
@@ -95,10 +109,11 @@ class PlannerProcess:
         self._pending.clear()
 
     def cast(self, method: str, *args: Any, **kwargs: Any) -> None:
-        """Call without waiting for the result."""
+        """Call without waiting for the result (dropped once the planner is closed)."""
+        if self._conn.closed:
+            return
         self._ensure_reader()
-        with self._send_lock:
-            self._conn.send((None, method, args, kwargs))
+        self._outbox.put((None, method, args, kwargs))
 
     async def call(self, method: str, *args: Any, **kwargs: Any) -> Any:
         """Call and await the result (PlannerError if the planner raised or died)."""
@@ -110,8 +125,7 @@ class PlannerProcess:
         self._next += 1
         fut = self._loop.create_future()
         self._pending[call_id] = fut
-        with self._send_lock:
-            self._conn.send((call_id, method, args, kwargs))
+        self._outbox.put((call_id, method, args, kwargs))
         return await fut
 
     async def ready(self, timeout_s: float = 60.0) -> None:
@@ -123,8 +137,8 @@ class PlannerProcess:
         if self._loop is not None and not self._loop.is_closed():
             self._loop.remove_reader(self._conn.fileno())
             self._loop = None
-        with contextlib.suppress(OSError), self._send_lock:
-            self._conn.send(None)
+        self._outbox.put(None)
+        self._sender.join(timeout=2.0)
         self._proc.join(timeout=2.0)
         if self._proc.is_alive():
             self._proc.kill()

@@ -30,7 +30,10 @@ from gcs.domain.state import LinkState, VehicleKind, VehicleState
 from gcs.link.codec import MAVLinkMessage
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.control_center import ControlCenter
-from gcs.swarm.search_controller import SearchController, UavSearchState
+from gcs.services.offboard import OffboardKeeper
+from gcs.services.planner_process import PlannerProcess
+from gcs.services.search_worker import SearchReport
+from gcs.swarm.search_controller import UavSearchState
 from gcs.swarm.search_map import Detection
 from gcs.swarm.search_plan import TrackPlan, track_velocity_command
 
@@ -67,9 +70,17 @@ class SearchProgram:
         self.world = scenario.world
         self.cc = cc
         # Prior information only: area, threat zones, sensor model, search.prior. Never targets.
-        self.controller = SearchController(
-            self.cfg, self.world.area, self.world.threats, self.world.sensor, scenario.uav, seed
+        self._worker_args = (
+            self.cfg,
+            self.world.area,
+            self.world.threats,
+            self.world.sensor,
+            scenario.uav,
+            seed,
         )
+        self.planner: PlannerProcess | None = None
+        self.report: SearchReport | None = None
+        self.keeper: OffboardKeeper | None = None
         self.t_start: float | None = None
         self._paused_total = 0.0
         self._paused_at: float | None = None
@@ -84,13 +95,13 @@ class SearchProgram:
             "detections": [],
         }
         self.observations = 0
-        self.rejected = 0
         self.path_length_m = 0.0
         self.violations = 0
         self._inside: dict[VehicleId, bool] = {}
         self._last_pos: dict[VehicleId, tuple[float, float, float]] = {}
         self.tracks: dict[str, list[Any]] = {"t_s": [], "uav_pos_ned_m": [], "uav_ids": []}
         self._ids: list[VehicleId] = []
+        self._vehicle_minus_mission = 0.0
         self._untap = cc.ingest.tap("SWARM_SEARCH_OBS", self._on_obs)
 
     # -- time ------------------------------------------------------------------------------------
@@ -115,15 +126,11 @@ class SearchProgram:
         detected = bits[:count].astype(bool)
         vehicle_t = msg.time_usec / 1e6
         t = self.mission_time(vehicle_t + rec.clock_offset_s)
-        try:
-            found = self.controller.ingest(vid.numeric, t, (msg.pos_n, msg.pos_e), cells, detected)
-        except ValueError as exc:
-            self.rejected += 1
-            log.warning("search observation from %s rejected: %s", vid, exc)
+        if self.planner is None:
             return
+        self.planner.cast("ingest", vid.numeric, t, (msg.pos_n, msg.pos_e), cells, detected)
         self.observations += 1
-        for det in found:
-            self.declared.append(Declared(t, vehicle_t, det))
+        self._vehicle_minus_mission = vehicle_t - t
 
     # -- fleet -------------------------------------------------------------------------------------
     def _uavs(self) -> list[VehicleState]:
@@ -179,8 +186,18 @@ class SearchProgram:
         self.tracks["uav_ids"] = [str(v) for v in ids]
         with contextlib.suppress(TimeoutError):
             await asyncio.wait_for(self.cc.wait_configured(ids), 10.0)
+        self.planner = PlannerProcess("gcs.services.search_worker:SearchWorker", *self._worker_args)
+        try:
+            await self.planner.ready()  # spawn + imports take seconds: not on mission time
+            return await self._fly(ids)
+        finally:
+            self._untap()
+            self.planner.close()
+
+    async def _fly(self, ids: list[VehicleId]) -> str:
         self.t_start = self.cc.clock.now_s()
-        self._decide(uavs)
+        uavs = self._uavs()
+        await self._decide(uavs)
         self._guide(uavs)
         res = await self.cc.commander.arm(ids)
         res += await self.cc.commander.set_mode(ids, "OFFBOARD")
@@ -189,7 +206,9 @@ class SearchProgram:
             log.warning(
                 "search setup: %s", ", ".join(f"{r.vehicle} {r.command} {r.result}" for r in bad)
             )
+        self.keeper = OffboardKeeper(self.cc, lambda: list(self._ids), self._resumed)
         tasks = [
+            self.cc.spawn(self.keeper.run(), "search-offboard"),
             self.cc.spawn(self._decision_loop(), "search-decide"),
             self.cc.spawn(self._guidance_loop(), "search-guide"),
             self.cc.spawn(self._sample_loop(), "search-sample"),
@@ -208,13 +227,24 @@ class SearchProgram:
             for t in tasks:
                 with contextlib.suppress(asyncio.CancelledError, Exception):
                     await t
+        assert self.planner is not None
+        self._absorb(await self.planner.call("report", self.mission_time()))
         self._sample()
-        n = len(self.controller.detections())
+        n = len(self.report.detections) if self.report else 0
         return f"searched {self.scenario.duration_s:g} s; {n} detections declared"
 
-    def _decide(self, uavs: list[VehicleState]) -> None:
+    def _absorb(self, report: SearchReport) -> None:
+        self.report = report
+        self.plans.update(report.plans)
+        for t, det in report.found:
+            self.declared.append(Declared(t, t + self._vehicle_minus_mission, det))
+        for why in report.rejected:
+            log.warning("search observation rejected: %s", why)
+
+    async def _decide(self, uavs: list[VehicleState]) -> None:
+        assert self.planner is not None
         states = {s.id.numeric: self._search_state(s) for s in uavs}
-        self.plans.update(self.controller.decide(self.mission_time(), states))
+        self._absorb(await self.planner.call("decide", self.mission_time(), states))
 
     def _guide(self, uavs: list[VehicleState]) -> None:
         t = self.mission_time()
@@ -246,7 +276,7 @@ class SearchProgram:
                 continue
             uavs = self._uavs()
             if uavs:
-                self._decide(uavs)
+                await self._decide(uavs)
             k = max(k + 1, int(self.mission_time() / period) + 1)
 
     async def _guidance_loop(self) -> None:
@@ -258,10 +288,13 @@ class SearchProgram:
     def _sample(self) -> None:
         t = self.mission_time()
         s = self.samples
+        r = self.report
+        if r is None:
+            return
         s["t_s"].append(t)
-        s["coverage_fraction"].append(self.controller.coverage_fraction())
-        s["entropy_bits"].append(self.controller.entropy_bits())
-        s["detections"].append(float(len(self.controller.detections())))
+        s["coverage_fraction"].append(r.coverage_fraction)
+        s["entropy_bits"].append(r.entropy_bits)
+        s["detections"].append(float(len(r.detections)))
         by_id = {u.id: u.pos_ned_m for u in self._uavs()}
         self.tracks["t_s"].append(t)
         self.tracks["uav_pos_ned_m"].append(
@@ -314,8 +347,8 @@ class SearchProgram:
             self._paused_total += self.cc.clock.now_s() - self._paused_at
             self._paused_at = None
         uavs = self._uavs()
-        if uavs:
-            self._decide(uavs)
+        if uavs and self.planner is not None:
+            await self._decide(uavs)
             self._guide(uavs)
         await self.cc.commander.set_mode(self._fleet(), "OFFBOARD")
         self._resumed.set()
@@ -323,18 +356,15 @@ class SearchProgram:
     async def abort(self) -> None:
         """UAVs loiter where they are."""
         self._untap()
+        if self.planner is not None:
+            self.planner.close()
         self.cc.setpoints.clear()
         await self.cc.commander.hold(self._fleet())
 
     # -- views ------------------------------------------------------------------------------------
     def layers(self) -> dict[str, np.ndarray]:
-        """The extended search map (6.38): probability, certainty, hormone, observed."""
-        return {
-            "probability": self.controller.probability(),
-            "certainty": self.controller.certainty(),
-            "hormone": self.controller.hormone_map(),
-            "observed": self.controller.observed().astype(float),
-        }
+        """The extended search map (6.38) as of the last decision."""
+        return dict(self.report.layers) if self.report else {}
 
     def detections(self) -> list[dict[str, Any]]:
         """Cells the map believes hold targets."""
@@ -348,7 +378,7 @@ class SearchProgram:
                 "probability": d.probability,
                 "prior_id": d.prior_id,
             }
-            for d in self.controller.detections()
+            for d in (self.report.detections if self.report else [])
         ]
 
     def _coverage_at(self) -> dict[str, float | None]:
@@ -364,7 +394,7 @@ class SearchProgram:
 
     def results(self) -> tuple[dict[str, Any], dict[str, Any]]:
         """(summary, series); target keys are filled by the engine's truth scoring."""
-        dm = self.controller.decision_ms
+        dm = self.report.decision_ms if self.report else []
         summary = {
             "coverage_fraction": self._coverage_at(),
             "target_first_detection_s": None,
@@ -381,10 +411,11 @@ class SearchProgram:
     def metrics(self) -> dict[str, Any]:
         """Live view: what the control center itself knows (no truth)."""
         s = self.samples
+        r = self.report
         summary = {
-            "coverage_fraction": self.controller.coverage_fraction(),
-            "entropy_bits": self.controller.entropy_bits(),
-            "detections_declared": len(self.controller.detections()),
+            "coverage_fraction": r.coverage_fraction if r else 0.0,
+            "entropy_bits": r.entropy_bits if r else None,
+            "detections_declared": len(r.detections) if r else 0,
             "observations": self.observations,
             "threat_violations": self.violations,
             "path_length_m": self.path_length_m,

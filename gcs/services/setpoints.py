@@ -23,7 +23,7 @@ MessageFactory = Callable[[], MAVLinkMessage]
 class SetpointStreams:
     """Per-vehicle latest-setpoint streams driven by one task."""
 
-    def __init__(self, sender: Sender, clock: SimClock, rate_hz: float = 4.0) -> None:
+    def __init__(self, sender: Sender, clock: SimClock, rate_hz: float = 10.0) -> None:
         if rate_hz < 2.0:
             raise ValueError(f"setpoint rate_hz must be >= 2 (PX4 offboard timeout), got {rate_hz}")
         self.sender = sender
