@@ -1,39 +1,79 @@
-"""Section 6.3 mission parameters: extended search map, hormones, DE-based RHC, baselines."""
+"""Section 6.3 mission parameters: extended search map, hormones, DE-based RHC, baselines.
+
+The chapter gives the structure (6.37-6.49) but few numbers; every default below that is ours
+says so. Weights are in the units of the objective (see gcs/swarm/search_objective.py): w1 and
+w2 multiply expected targets, w_cov multiplies never-observed cells.
+"""
 
 from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from gcs.config.base import StrictModel
 
 
 class PriorBlob(StrictModel):
-    """Prior target information: a Gaussian bump of probability mass around a point."""
+    """Prior information on one target: a Gaussian over its position at time t0_s, and its motion.
 
+    Table 6.2 distinguishes targets with a known position (small sigma), targets with a known
+    initial position and speed (random tours at speed_m_s, heading unknown) and targets with a
+    known velocity (deterministic motion along heading_deg). weight is the probability that the
+    target exists at all (1: it is certainly there).
+    """
+
+    id: str | None = None
     center_ne_m: tuple[float, float]
     sigma_m: float = Field(gt=0.0)
-    weight: float = Field(1.0, gt=0.0)
+    weight: float = Field(1.0, gt=0.0, le=1.0)
+    motion: Literal["static", "deterministic", "random_tour"] = "static"
+    speed_m_s: float = Field(0.0, ge=0.0)
+    heading_deg: float | None = None
+    mean_leg_s: float = Field(600.0, gt=0.0)
+    t0_s: float = 0.0
+
+    @model_validator(mode="after")
+    def _motion(self) -> PriorBlob:
+        if self.motion == "deterministic" and self.heading_deg is None:
+            raise ValueError("a deterministic prior needs heading_deg (its known direction)")
+        return self
 
 
 class DeConfig(StrictModel):
-    """Differential evolution (DE/rand/1/bin) budget."""
+    """Differential evolution budget and strategy (rand/1/bin is the chapter's classic DE)."""
 
-    population: int = Field(30, ge=4)
-    generations: int = Field(40, ge=1)
+    population: int = Field(24, ge=4)
+    generations: int = Field(30, ge=1)
     f: float = Field(0.6, gt=0.0, le=2.0)
+    f_dither: float = Field(0.2, ge=0.0, le=1.0)
     cr: float = Field(0.9, ge=0.0, le=1.0)
+    strategy: Literal["rand1bin", "best1bin", "current_to_best1bin"] = "current_to_best1bin"
 
 
 class HormoneConfig(StrictModel):
-    """Digital hormones (6.39, 6.40); sigma < rho for Turing stability."""
+    """Digital hormones (6.39, 6.40); sigma < rho for Turing stability.
 
-    a_activator: float = 1.0
-    a_inhibitor: float = 1.2
+    With sigma = 1.5 and rho = 3 cells the deposited activator/inhibitor "Mexican hat" is
+    lowest about 2 km from a track, one footprint away: the hormone term draws a UAV to the
+    lane next to recent tracks. tau_h is the retention per decision period (6.40's tau_H).
+    """
+
+    a_activator: float = Field(1.0, ge=0.0)
+    a_inhibitor: float = Field(1.2, ge=0.0)
     sigma_cells: float = Field(1.5, gt=0.0)
     rho_cells: float = Field(3.0, gt=0.0)
     tau_h: float = Field(0.9, ge=0.0, le=1.0)
+    deposit_period_s: float = Field(5.0, gt=0.0)
+
+    @model_validator(mode="after")
+    def _turing(self) -> HormoneConfig:
+        if self.sigma_cells >= self.rho_cells:
+            raise ValueError(
+                f"sigma_cells ({self.sigma_cells}) must be < rho_cells ({self.rho_cells}) "
+                "(Turing stability, 6.39)"
+            )
+        return self
 
 
 class SearchConfig(StrictModel):
@@ -41,14 +81,41 @@ class SearchConfig(StrictModel):
 
     planner: Literal["de", "lawnmower", "greedy", "random"] = "de"
     decision_period_s: float = Field(20.0, gt=0.0)
-    horizon_points: int = Field(5, ge=1)
-    w1: float = 1.0
-    w2: float = 1.0
-    w3: float = 0.5
-    w4: float = 0.1
-    alpha_c: float = 1.0
+    horizon_points: int = Field(5, ge=1, le=20)
+    track_step_s: float | None = Field(None, gt=0.0)
+    cruise_speed_m_s: float | None = Field(None, gt=0.0)
+    altitude_m: float | None = Field(None, gt=0.0)
+    altitude_layer_m: float = Field(50.0, ge=0.0)
+    # objective weights (6.42) and our additions (coverage completion, terminal value, turns)
+    w1: float = Field(1.0, ge=0.0)
+    w2: float = Field(1.0, ge=0.0)
+    w3: float = Field(0.02, ge=0.0)
+    w4: float = Field(0.002, ge=0.0)
+    w_cov: float = Field(0.01, ge=0.0)
+    w_edge: float = Field(0.5, ge=0.0)
+    w_term: float = Field(1.0, ge=0.0)
+    w_track: float = Field(0.5, ge=0.0)
+    completion: Literal["sweep", "value", "none"] = "sweep"
+    pursue_range_m: float = Field(20000.0, gt=0.0)
+    pursue_min_value: float = Field(0.05, ge=0.0)
+    pursue_max_s: float = Field(1200.0, gt=0.0)
+    alpha_c: float = Field(1.0, ge=0.0)
     r0: float = Field(1.0, gt=0.0)
-    prior_p: float = Field(0.0005, ge=0.0, lt=1.0)
+    turn_cost_s_per_rad: float = Field(10.0, ge=0.0)
+    samples_per_step: int = Field(4, ge=1, le=16)
+    forbidden_margin_m: float = Field(300.0, ge=0.0)
+    boundary_margin_m: float = Field(4000.0, ge=0.0)
+    # search map (6.37, 6.38) and its priors
+    prior_p: float = Field(0.0005, gt=0.0, lt=1.0)
     prior: list[PriorBlob] = []
+    particles: int = Field(400, ge=10, le=100000)
+    declare_threshold: float = Field(0.95, gt=0.5, lt=1.0)
+    detection_gate_m: float = Field(1500.0, gt=0.0)
+    certainty_decay_s: float | None = Field(None, gt=0.0)
     de: DeConfig = DeConfig()
     hormone: HormoneConfig = HormoneConfig()
+
+    @property
+    def step_s(self) -> float:
+        """Time between consecutive track points (defaults to the decision period)."""
+        return self.decision_period_s if self.track_step_s is None else self.track_step_s

@@ -1,0 +1,175 @@
+"""DE-based receding-horizon search (6.41-6.49): every UAV's next p track points at once.
+
+Each decision is one DE run over the joint vector of every UAV's p heading changes (N * p
+variables in [-1, 1], see search_objective), maximizing J. The population is seeded with the
+previous plan shifted by one step (what the UAV would fly if nothing changed: feasible by the
+previous decision's terminal loiter circle, so recursive feasibility holds), straight ahead and
+both hard turns. DE's greedy selection is elitist, so the result is never worse than the shifted
+previous plan. If the best plan still violates a constraint (no feasible candidate in the
+population), each UAV falls back to the safest member of a small manoeuvre library.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gcs.config.search import DeConfig
+from gcs.swarm.de import minimize_de_cfg
+from gcs.swarm.search_objective import (
+    Evaluation,
+    SearchProblem,
+    UnionScratch,
+    candidate_tracks,
+    evaluate,
+    penalized,
+    violations,
+)
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """Chosen heading changes u (N, p) in [-1, 1] and their evaluation."""
+
+    u: Array
+    evaluation: Evaluation
+    nfev: int
+
+
+def manoeuvre_library(horizon: int) -> Array:
+    """(m, p) turn sequences: constant turns, and a turn followed by a different turn."""
+    levels = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+    seqs = []
+    split = max(1, horizon // 2)
+    for a in levels:
+        for b in levels:
+            seq = np.full(horizon, b)
+            seq[:split] = a
+            seqs.append(seq)
+    return np.unique(np.asarray(seqs), axis=0)
+
+
+def track_candidates(seed: Array, horizon: int) -> Array:
+    """Turn sequences around a seed: offsets on a leading run of steps, plus the library."""
+    offsets = np.concatenate([np.linspace(-1.0, 1.0, 9), [-0.1, -0.05, 0.05, 0.1]])
+    out = [seed[None, :]]
+    for k in range(1, horizon + 1):
+        cand = np.repeat(seed[None, :], len(offsets), axis=0)
+        cand[:, :k] += offsets[:, None]
+        out.append(cand)
+    out.append(manoeuvre_library(horizon))
+    return np.clip(np.concatenate(out), -1.0, 1.0)
+
+
+def repair(problem: SearchProblem, u: Array) -> Array:
+    """Per UAV, keep a feasible row of u; else the feasible candidate around it closest to it."""
+    out = u.copy()
+    for i in range(problem.n_uav):
+        sub = single_uav(problem, i)
+        if violations(sub, candidate_tracks(sub, u[i][None, :]))[0] == 0:
+            continue
+        cand = track_candidates(u[i], problem.horizon)
+        tr = candidate_tracks(sub, cand)
+        ref = candidate_tracks(sub, u[i][None, :]).points_ne_m[0, 0]
+        err = np.sum((tr.points_ne_m[:, 0] - ref[None]) ** 2, axis=(1, 2))
+        out[i] = cand[int(np.lexsort((err, violations(sub, tr)))[0])]
+    return out
+
+
+def shift_plan(u_prev: Array) -> Array:
+    """The previous plan after its first step was flown: drop it, then keep turning as before.
+
+    Repeating the last step's turn continues the terminal loiter circle when the last step was
+    a hard turn, and straight flight otherwise.
+    """
+    if u_prev.shape[1] == 1:
+        return u_prev.copy()
+    return np.concatenate([u_prev[:, 1:], u_prev[:, -1:]], axis=1)
+
+
+def safe_fallback(problem: SearchProblem, u: Array) -> Array:
+    """Per UAV, replace a violating plan by the library plan with fewest violations (then
+    closest to the wanted plan)."""
+    lib = manoeuvre_library(problem.horizon)
+    out = u.copy()
+    for i in range(problem.n_uav):
+        sub = single_uav(problem, i)
+        v = violations(sub, candidate_tracks(sub, u[i][None, :]))[0]
+        if v == 0:
+            continue
+        lv = violations(sub, candidate_tracks(sub, lib))
+        dist = np.sum((lib - u[i]) ** 2, axis=1)
+        out[i] = lib[np.lexsort((dist, lv))[0]]
+    return out
+
+
+def single_uav(problem: SearchProblem, i: int) -> SearchProblem:
+    """The problem restricted to UAV i (for per-UAV checks)."""
+    return replace(
+        problem,
+        pos_ne_m=problem.pos_ne_m[i : i + 1],
+        heading_rad=problem.heading_rad[i : i + 1],
+        speed_m_s=problem.speed_m_s[i : i + 1],
+        step_m=problem.step_m[i : i + 1],
+        terminal=problem.terminal[i : i + 1],
+    )
+
+
+class DeRhcPlanner:
+    """The chapter's planner: DE over all UAVs' next p track points, maximizing J."""
+
+    def __init__(self, cfg: DeConfig, rng: np.random.Generator) -> None:
+        self.cfg = cfg
+        self.rng = rng
+        self._scratch = UnionScratch()
+
+    def plan(
+        self, problem: SearchProblem, u_prev: Array | None = None, guide: Array | None = None
+    ) -> PlanResult:
+        """One decision.
+
+        u_prev: the previous decision's (N, p) plan for these UAVs, if any. guide: an (N, p)
+        seed from the guidance (e.g. the turns that follow the sweep route). Both are made
+        feasible per UAV before seeding: the population is joint, and one UAV's infeasible
+        seed row would otherwise disqualify every other UAV's good row with it. After DE each
+        UAV's row is swapped for its seed rows where that raises J (J is nearly separable across
+        UAVs, so this coordinate-wise polish is cheap and never makes the plan worse).
+        """
+        n, p = problem.n_uav, problem.horizon
+        fn = penalized(problem, self._scratch)
+        good: list[Array] = []
+        if guide is not None and guide.shape == (n, p):
+            good.append(repair(problem, guide))
+        if u_prev is not None and u_prev.shape == (n, p):
+            warm = repair(problem, shift_plan(u_prev))
+            if good:
+                has = np.any(guide != 0.0, axis=1, keepdims=True)
+                good.append(np.where(has, good[0], warm))
+            good.append(warm)
+        seeds = [*good, np.zeros((n, p)), np.full((n, p), 1.0), np.full((n, p), -1.0)]
+        init = np.stack([s_.reshape(-1) for s_ in seeds])
+        res = minimize_de_cfg(fn, -np.ones(n * p), np.ones(n * p), self.cfg, self.rng, init=init)
+        u = res.x.reshape(n, p)
+        best = float(res.f)
+        nfev = res.nfev
+        for i in range(n):
+            trial = np.repeat(u[None], len(good), axis=0)
+            for k, g in enumerate(good):
+                trial[k, i] = g[i]
+            if len(good) == 0:
+                break
+            f = fn(trial.reshape(len(good), -1))
+            nfev += len(good)
+            k = int(np.argmin(f))
+            if f[k] < best:
+                best = float(f[k])
+                u = trial[k]
+        ev = evaluate(problem, u.reshape(1, -1), self._scratch)
+        if ev.violations[0] > 0:
+            u = safe_fallback(problem, u)
+            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
+        return PlanResult(u=u, evaluation=ev, nfev=nfev)
