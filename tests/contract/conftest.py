@@ -135,6 +135,14 @@ class RawGcs:
         ack = self.wait_for(lambda m: m.command == command, "COMMAND_ACK", sysid, since, timeout_s)
         return int(ack.result)
 
+    def set_param(self, port: int, sysid: int, name: str, value: float) -> float:
+        """PARAM_SET and wait for the echo; returns the value the vehicle reports."""
+        since = time.monotonic()
+        msg = mavlink.MAVLink_param_set_message(sysid, 1, name.encode(), value, 9)
+        self.send(msg, port)
+        echo = self.wait_for(lambda m: m.param_id == name, "PARAM_VALUE", sysid, since)
+        return float(echo.param_value)
+
     def close(self) -> None:
         self._stop.set()
         self._thread.join(1.0)

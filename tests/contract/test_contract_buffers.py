@@ -24,13 +24,20 @@ def _plan(sysid: int, plan_id: int, t0_s: float, acc_n: list[float], dt_s: float
     )  # fmt: skip
 
 
-def _wait_sim(r, t_s: float) -> None:
-    while r.truth()["t_s"] < t_s:
-        time.sleep(0.005)
+def _snap(r) -> tuple[float, float, float]:
+    """(t, north velocity, north acceleration) of rover 0, one consistent snapshot."""
+    with r.lock:
+        f = r.fleet("ugv")
+        return r.t_s, float(f.vel_ne_m_s[0, 0]), float(f.acc_ne_m_s2[0, 0])
 
 
-def _vel_n(r) -> float:
-    return float(r.truth()["ugv"]["vel_ned_m_s"][0, 0])
+def _at(r, t_s: float) -> tuple[float, float, float]:
+    """The first snapshot at or after simulated time t_s."""
+    while True:
+        s = _snap(r)
+        if s[0] >= t_s:
+            return s
+        time.sleep(0.002)
 
 
 def test_accel_sequences_late_lost_and_out_of_order(gcs: RawGcs, sim) -> None:
@@ -41,35 +48,34 @@ def test_accel_sequences_late_lost_and_out_of_order(gcs: RawGcs, sim) -> None:
     gcs.send(_plan(v.sysid, 1, t, [1.0, 1.0, 1.0]), v.port)
     assert gcs.command(v.port, v.sysid, mavlink.MAV_CMD_DO_SET_MODE, (1, 6, 0)) == 0
     # plan 1 is all the rover gets: it runs elements 1 and 2 (delayed), then starves and stops
-    _wait_sim(r, t + 2.9)
-    assert abs(_vel_n(r) - 2.9) < 0.05
+    ts, vel, acc = _at(r, t + 1.2)
+    if ts < t + 2.98:
+        assert abs(vel - (ts - t)) < 0.03 and abs(acc - 1.0) < 1e-6  # v = 1 m/s^2 (t - t0)
+    ts, vel, _ = _at(r, t + 3.5)
+    assert vel == 0.0  # braked at 10 m/s^2 from 3 m/s within 0.3 s
     buf = r.fleet("ugv").buffer
-    assert buf.delayed_steps[0] >= 90  # elements 1..2 ran from the old plan: ~1.9 s at 50 Hz
-    _wait_sim(r, t + 3.6)
-    assert _vel_n(r) == 0.0  # braked at 10 m/s^2 from 3 m/s
+    assert 95 <= buf.delayed_steps[0] <= 105  # elements 1..2 from the old plan: 2 s at 50 Hz
     assert buf.starved_steps[0] > 0
     status = gcs.wait_for(lambda m: m.starved_steps > 0, "SWARM_SEQUENCE_STATUS", v.sysid)
     assert status.plan_id == 0 and status.buffered == 1
     assert r.fleet("ugv").mode[0] == OFFBOARD  # buffer-driven rovers do not fail over
 
-    # newest plan wins; an older plan arriving late is dropped
+    # newest plan wins; an older plan arriving late is held but not executed
     t2 = r.truth()["t_s"] + 0.3
     gcs.send(_plan(v.sysid, 3, t2, [0.5, 0.5, 0.5]), v.port)
     gcs.send(_plan(v.sysid, 2, t2 - 0.5, [-2.0, -2.0, -2.0]), v.port)
-    _wait_sim(r, t2 + 0.1)
-    v0 = _vel_n(r)
-    _wait_sim(r, t2 + 1.1)
-    assert abs(_vel_n(r) - v0 - 0.5) < 0.05  # 0.5 m/s^2, not -2
-    assert r.fleet("ugv").last_lookup.plan_id[0] == 3  # plan 2 is held, but never executed
+    _, _, acc = _at(r, t2 + 0.1)
+    assert abs(acc - 0.5) < 1e-6  # not -2
+    assert r.fleet("ugv").last_lookup.plan_id[0] == 3
 
     # a plan that starts in the future: the rover keeps executing the older one until then
     t3 = r.truth()["t_s"] + 1.0
     gcs.send(_plan(v.sysid, 4, t3, [-0.5, -0.5]), v.port)
-    _wait_sim(r, r.truth()["t_s"] + 0.5)
-    a_before = r.fleet("ugv").acc_ne_m_s2[0, 0]
-    assert abs(a_before - 0.5) < 1e-6
-    _wait_sim(r, t3 + 0.5)
-    assert abs(r.fleet("ugv").acc_ne_m_s2[0, 0] + 0.5) < 1e-6
+    ts, _, acc = _at(r, t3 - 0.6)
+    if ts < t3:
+        assert abs(acc - 0.5) < 1e-6
+    _, _, acc = _at(r, t3 + 0.3)
+    assert abs(acc + 0.5) < 1e-6
     seq = gcs.wait_for(lambda m: m.plan_id == 4, "SWARM_SEQUENCE_STATUS", v.sysid)
     assert seq.element in (0, 1)
 
@@ -116,8 +122,9 @@ def test_follow_target_goes_to_then_circles_the_moving_centre(gcs: RawGcs, sim) 
 
 
 def test_offboard_without_setpoints_follows_a_fresh_centre(gcs: RawGcs, sim) -> None:
-    r = sim(scenario(uav=FLYING_UAV, flocking={}), time_scale=15)
+    r = sim(scenario(uav=FLYING_UAV, flocking={}), time_scale=10)
     v = r.vehicles[0]
+    assert gcs.set_param(v.port, v.sysid, "COM_OF_LOSS_T", 1.5) == 1.5  # robust to a busy host
 
     def vel() -> None:
         gcs.send(

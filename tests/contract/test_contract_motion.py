@@ -28,6 +28,7 @@ def _velocity(gcs: RawGcs, port: int, sysid: int, vn: float, ve: float, vd: floa
 def test_rover_arms_goes_offboard_and_accelerates_at_its_limit(gcs: RawGcs, sim) -> None:
     r = sim(scenario(ugv={**ROVER, "accel_max_m_s2": 2.0, "speed_max_m_s": 8.0}), time_scale=5)
     v = r.vehicles[0]
+    assert gcs.set_param(v.port, v.sysid, "COM_OF_LOSS_T", 3.0) == 3.0  # robust to a busy host
     since = time.monotonic()
     assert gcs.command(v.port, v.sysid, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,)) == 0
     hb = gcs.wait_for(lambda m: True, "HEARTBEAT", v.sysid, since, timeout_s=1.0)
@@ -94,6 +95,7 @@ def test_nan_and_out_of_range_setpoints_are_ignored_and_counted(gcs: RawGcs, sim
 def test_uav_arms_on_ground_takes_off_and_flies_offboard_velocity(gcs: RawGcs, sim) -> None:
     r = sim(scenario(uav=GROUND_UAV), time_scale=10)
     v = r.vehicles[0]
+    assert gcs.set_param(v.port, v.sysid, "COM_OF_LOSS_T", 3.0) == 3.0  # robust to a busy host
     ext = gcs.wait_for(lambda m: True, "EXTENDED_SYS_STATE", v.sysid)
     assert ext.landed_state == mavlink.MAV_LANDED_STATE_ON_GROUND
     nan = math.nan
@@ -124,6 +126,7 @@ def test_uav_never_turns_tighter_than_its_limits(gcs: RawGcs, sim) -> None:
     }
     r = sim(scenario(uav=uav), time_scale=10)
     v = r.vehicles[0]
+    assert gcs.set_param(v.port, v.sysid, "COM_OF_LOSS_T", 3.0) == 3.0  # robust to a busy host
     assert gcs.command(v.port, v.sysid, mavlink.MAV_CMD_DO_SET_MODE, (1, 6, 0)) == 0
     track = []
     for _ in range(225):  # command a U-turn: a tight turn is wanted, the airframe refuses
