@@ -43,6 +43,7 @@
   const POLL_MS = 2000;
   const TABLE_MS = 250;
   const LIVE_TRAIL_POINTS = 400;
+  const FLOW_WINDOW = 2;
 
   const $ = (id) => document.getElementById(id);
 
@@ -195,6 +196,10 @@
         return;
       }
       handleMessage(msg);
+      // credit-based flow control: the server sends the next update only after this ack, so
+      // a slow tab gets the newest state instead of a queue (FLOW_WINDOW updates in flight)
+      if (msg.type === "hello") socket.send(JSON.stringify({ type: "flow", window: FLOW_WINDOW }));
+      else if (msg.type === "update") socket.send(JSON.stringify({ type: "ack", seq: msg.seq }));
       state.stats.handleMsMax = Math.max(state.stats.handleMsMax, performance.now() - t0);
     };
     socket.onclose = () => {

@@ -1,7 +1,8 @@
 """The FastAPI app factory: REST under /api/v1, the stream, the dashboard, guards.
 
-Guards, outermost first: trusted Host header (DNS rebinding), request-size limit, CORS only
-when origins are configured (closed by default), bearer token on mutating routes. Any
+Guards, outermost first: trusted Host header (DNS rebinding), bearer token on every mutating
+request (before the body is read), request-size limit, CORS only when origins are configured
+(closed by default), and the per-route token dependency (documents the scheme in OpenAPI). Any
 unexpected exception becomes a JSON 500 and a log line; the process keeps serving.
 """
 
@@ -13,9 +14,10 @@ from fastapi import FastAPI, Request
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import JSONResponse
 from starlette.middleware.trustedhost import TrustedHostMiddleware
+from starlette.routing import Match
 
 from gcs.api import routes_mission_data, routes_missions, routes_vehicles, routes_web
-from gcs.api.auth import check_token_text
+from gcs.api.auth import BearerGuard, check_token_text
 from gcs.api.context import ApiContext, ApiSettings
 from gcs.api.limits import BodySizeLimit
 from gcs.api.stream import StreamHub
@@ -31,6 +33,17 @@ async def _internal_error(request: Request, exc: Exception) -> JSONResponse:
     return JSONResponse(
         {"detail": f"internal error ({type(exc).__name__}); see the GCS log"}, status_code=500
     )
+
+
+async def _method_not_allowed(request: Request, exc: Exception) -> JSONResponse:
+    """405 whose Allow lists every method of the path (Starlette names only one route's)."""
+    methods = []
+    for method in ("GET", "HEAD", "POST", "PUT", "PATCH", "DELETE"):
+        scope = {**request.scope, "method": method}
+        if any(route.matches(scope)[0] == Match.FULL for route in request.app.router.routes):
+            methods.append(method)
+    allow = ", ".join(methods)
+    return JSONResponse({"detail": "Method Not Allowed"}, status_code=405, headers={"Allow": allow})
 
 
 def create_app(runtime: GcsRuntime, settings: ApiSettings) -> FastAPI:
@@ -56,6 +69,7 @@ def create_app(runtime: GcsRuntime, settings: ApiSettings) -> FastAPI:
     app.include_router(routes_web.router)
     routes_web.mount_static(app, settings.web_dir)
     app.add_exception_handler(Exception, _internal_error)
+    app.add_exception_handler(405, _method_not_allowed)
     if settings.cors_origins:
         app.add_middleware(
             CORSMiddleware,
@@ -64,5 +78,6 @@ def create_app(runtime: GcsRuntime, settings: ApiSettings) -> FastAPI:
             allow_headers=["Authorization", "Content-Type"],
         )
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
+    app.add_middleware(BearerGuard, token=settings.token, prefix=f"{API_PREFIX}/")
     app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts())
     return app

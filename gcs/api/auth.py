@@ -16,6 +16,7 @@ from pathlib import Path
 
 from fastapi import HTTPException, Request, status
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from starlette.types import ASGIApp, Receive, Scope, Send
 
 MIN_TOKEN_CHARS = 16
 
@@ -87,3 +88,48 @@ class TokenAuth(HTTPBearer):
 
 
 require_token = TokenAuth()
+
+
+UNAUTHORIZED_BODY = b'{"detail":"missing or wrong bearer token (Authorization: Bearer <token>)"}'
+SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
+
+
+class BearerGuard:
+    """ASGI middleware: every mutating request under `prefix` needs the token, checked before
+    the body is read or parsed (so a malformed or huge unauthenticated body is still a 401).
+
+    The per-route TokenAuth dependency stays as documentation (OpenAPI) and defence in depth.
+    """
+
+    def __init__(self, app: ASGIApp, token: str, prefix: str = "/api/") -> None:
+        self.app = app
+        self.expected = b"bearer " + check_token_text(token, "api token").encode("ascii")
+        self.prefix = prefix
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if (
+            scope["type"] == "http"
+            and scope["method"] not in SAFE_METHODS
+            and scope["path"].startswith(self.prefix)
+        ):
+            supplied = b""
+            for name, value in scope.get("headers", ()):
+                if name == b"authorization":
+                    supplied = value
+                    break
+            scheme, _, rest = supplied.partition(b" ")
+            if not hmac.compare_digest(scheme.lower() + b" " + rest.strip(), self.expected):
+                await send(
+                    {
+                        "type": "http.response.start",
+                        "status": 401,
+                        "headers": [
+                            (b"content-type", b"application/json"),
+                            (b"content-length", str(len(UNAUTHORIZED_BODY)).encode()),
+                            (b"www-authenticate", b"Bearer"),
+                        ],
+                    }
+                )
+                await send({"type": "http.response.body", "body": UNAUTHORIZED_BODY})
+                return
+        await self.app(scope, receive, send)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated
@@ -9,11 +10,13 @@ from typing import Annotated
 from fastapi import Depends, HTTPException, Request, status
 
 from gcs.api.auth import is_loopback
+from gcs.api.schemas import VEHICLE_ID_PATTERN
 from gcs.api.stream import StreamHub
 from gcs.domain.ids import VehicleId
 from gcs.services.missions import Mission
 from gcs.services.runtime import GcsRuntime
 
+VEHICLE_ID_RE = re.compile(VEHICLE_ID_PATTERN)
 WEB_DIR = Path(__file__).resolve().parents[2] / "web"
 LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
 
@@ -69,18 +72,21 @@ def validation_error(loc: list[str | int], msg: str, value: object = None) -> HT
     return HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, detail=[item])
 
 
-def parse_vehicle_id(text: str, loc: list[str | int]) -> VehicleId:
-    """'LINK-SYSID' -> VehicleId, else a 422 naming the field."""
+def parse_vehicle_id(text: str, loc: list[str | int]) -> VehicleId | None:
+    """'LINK-SYSID' -> VehicleId; None when well-formed but impossible (sysid 0 or > 255);
+    a 422 naming the field when malformed (the schema's pattern catches that first)."""
+    if VEHICLE_ID_RE.fullmatch(text) is None:
+        raise validation_error(loc, f"vehicle id {text!r} is not 'LINK-SYSID' or 'SYSID'", text)
     try:
         return VehicleId.parse(text)
-    except ValueError as exc:
-        raise validation_error(loc, str(exc), text) from None
+    except ValueError:
+        return None
 
 
 def known_vehicle(ctx: ApiContext, text: str, loc: list[str | int]) -> VehicleId:
     """A vehicle the control center has seen, else 404 (422 when the id is malformed)."""
     vid = parse_vehicle_id(text, loc)
-    if ctx.runtime.cc.store.record(vid) is None:
+    if vid is None or ctx.runtime.cc.store.record(vid) is None:
         raise HTTPException(status.HTTP_404_NOT_FOUND, detail=f"no vehicle {text!r}")
     return vid
 

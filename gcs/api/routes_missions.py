@@ -7,10 +7,9 @@ from typing import Any
 from fastapi import APIRouter, Depends, HTTPException, status
 
 from gcs.api.auth import require_token
-from gcs.api.context import Ctx, get_mission, validation_error
+from gcs.api.context import ApiContext, Ctx, get_mission, validation_error
+from gcs.api.responses import BODY, E401, E404, E409, E413
 from gcs.api.schemas import (
-    ErrorOut,
-    MissionAction,
     MissionCreate,
     MissionList,
     MissionOut,
@@ -22,10 +21,6 @@ from gcs.config.loader import apply_overrides, available_scenarios, load_scenari
 from gcs.domain.mission import IllegalTransitionError
 
 router = APIRouter(tags=["missions"])
-
-E401 = {401: {"model": ErrorOut, "description": "missing or wrong bearer token"}}
-E404 = {404: {"model": ErrorOut, "description": "unknown mission"}}
-E409 = {409: {"model": ErrorOut, "description": "not allowed in the mission's state"}}
 
 
 def _scenario_error(exc: ScenarioError, base: list[str | int]) -> HTTPException:
@@ -80,7 +75,7 @@ async def list_scenarios() -> dict:
     "/missions",
     response_model=MissionOut,
     status_code=status.HTTP_201_CREATED,
-    responses=E401,
+    responses={**E401, **BODY},
     dependencies=[Depends(require_token)],
 )
 async def create_mission(body: MissionCreate, ctx: Ctx) -> dict:
@@ -107,17 +102,38 @@ async def read_mission(mission_id: str, ctx: Ctx) -> dict:
     return mission_dict(get_mission(ctx, mission_id))
 
 
-@router.post(
-    "/missions/{mission_id}/{action}",
-    response_model=MissionOut,
-    responses={**E401, **E404, **E409},
-    dependencies=[Depends(require_token)],
-)
-async def mission_action(mission_id: str, action: MissionAction, ctx: Ctx) -> dict:
-    """start | pause | resume | abort; 409 when the mission's state does not allow it."""
+async def _act(ctx: ApiContext, mission_id: str, action: str) -> dict:
     get_mission(ctx, mission_id)
     try:
         mission = await ctx.runtime.missions.act(mission_id, action)
     except IllegalTransitionError as exc:
         raise HTTPException(status.HTTP_409_CONFLICT, detail=str(exc)) from None
     return mission_dict(mission)
+
+
+def _action_route(action: str, doc: str) -> None:
+    """POST /missions/{id}/<action>: one route per action (so /missions/{id}/map stays GET)."""
+
+    async def endpoint(mission_id: str, ctx: Ctx) -> dict:
+        return await _act(ctx, mission_id, action)
+
+    endpoint.__name__ = f"{action}_mission"
+    endpoint.__doc__ = f"{doc} 409 when the mission's state does not allow it."
+    router.add_api_route(
+        f"/missions/{{mission_id}}/{action}",
+        endpoint,
+        methods=["POST"],
+        response_model=MissionOut,
+        responses={**E401, **E404, **E409, **E413},
+        dependencies=[Depends(require_token)],
+        name=f"{action}_mission",
+    )
+
+
+for _action, _doc in (
+    ("start", "Start a created mission (one active mission at a time)."),
+    ("pause", "Pause a running mission (UGVs stop, UAVs loiter)."),
+    ("resume", "Resume a paused mission."),
+    ("abort", "Abort a created, running or paused mission (vehicles left holding)."),
+):
+    _action_route(_action, _doc)

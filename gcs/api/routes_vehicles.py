@@ -5,15 +5,17 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
+from typing import Annotated
 
-from fastapi import APIRouter, Depends, HTTPException, status
+from fastapi import APIRouter, Depends, Path
 
 from gcs.api.auth import require_token
 from gcs.api.context import Ctx, known_vehicle
+from gcs.api.responses import BODY, E401, E404
 from gcs.api.schemas import (
+    VEHICLE_ID_PATTERN,
     CommandRequest,
     CommandResponse,
-    ErrorOut,
     FleetCommandRequest,
     Health,
     VehicleList,
@@ -26,8 +28,11 @@ from gcs.services.commander import Commander, CommandResult
 
 router = APIRouter()
 
-E401 = {401: {"model": ErrorOut, "description": "missing or wrong bearer token"}}
-E404 = {404: {"model": ErrorOut, "description": "unknown id"}}
+VehiclePath = Annotated[
+    str,
+    Path(pattern=VEHICLE_ID_PATTERN, description="'LINK-SYSID' (e.g. 0-101) or 'SYSID'"),
+]
+
 
 try:
     _VERSION = version("swarmgcs")
@@ -65,7 +70,7 @@ async def list_vehicles(ctx: Ctx) -> dict:
 
 
 @router.get("/vehicles/{vehicle_id}", response_model=VehicleOut, responses=E404, tags=["vehicles"])
-async def get_vehicle(vehicle_id: str, ctx: Ctx) -> dict:
+async def get_vehicle(vehicle_id: VehiclePath, ctx: Ctx) -> dict:
     """One vehicle: state, link status, mode, armed, last seen."""
     vid = known_vehicle(ctx, vehicle_id, ["path", "vehicle_id"])
     state = ctx.runtime.cc.store.state(vid)
@@ -105,11 +110,11 @@ def _response(results: list[CommandResult]) -> dict:
 @router.post(
     "/vehicles/{vehicle_id}/commands",
     response_model=CommandResponse,
-    responses={**E401, **E404},
+    responses={**E401, **E404, **BODY},
     tags=["vehicles"],
     dependencies=[Depends(require_token)],
 )
-async def vehicle_command(vehicle_id: str, req: CommandRequest, ctx: Ctx) -> dict:
+async def vehicle_command(vehicle_id: VehiclePath, req: CommandRequest, ctx: Ctx) -> dict:
     """Send one command to one vehicle; answers with its COMMAND_ACK result."""
     vid = known_vehicle(ctx, vehicle_id, ["path", "vehicle_id"])
     return _response(await run_command(ctx.runtime.cc.commander, [vid], req))
@@ -118,7 +123,7 @@ async def vehicle_command(vehicle_id: str, req: CommandRequest, ctx: Ctx) -> dic
 @router.post(
     "/fleet/commands",
     response_model=CommandResponse,
-    responses={**E401, **E404},
+    responses={**E401, **E404, **BODY},
     tags=["vehicles"],
     dependencies=[Depends(require_token)],
 )
@@ -137,18 +142,5 @@ async def fleet_command(req: FleetCommandRequest, ctx: Ctx) -> dict:
             if s.link_state == LinkState.CONNECTED
             and (req.kind is None or s.kind.value == req.kind)
         )
-    if len(set(vids)) != len(vids):
-        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, detail=_dup_detail(vids))
+    vids = list(dict.fromkeys(vids))  # '101' and '0-101' are one vehicle: command it once
     return _response(await run_command(ctx.runtime.cc.commander, vids, req))
-
-
-def _dup_detail(vids: list[VehicleId]) -> list[dict]:
-    seen: set[VehicleId] = set()
-    dups = sorted({str(v) for v in vids if v in seen or seen.add(v)})  # type: ignore[func-returns-value]
-    return [
-        {
-            "loc": ["body", "vehicles"],
-            "msg": f"vehicle(s) listed twice: {', '.join(dups)}",
-            "type": "value_error",
-        }
-    ]

@@ -26,10 +26,14 @@ Numbers that are not finite (NaN, inf) are sent as null: JSON has no NaN.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
+VEHICLE_ID_PATTERN = r"^([0-9]{1,6}-)?[0-9]{1,3}$"
+VehicleIdText = Annotated[
+    str, StringConstraints(pattern=VEHICLE_ID_PATTERN), Field(examples=["0-101", "101"])
+]
 CommandName = Literal["arm", "disarm", "takeoff", "land", "hold", "rtl"]
 MissionAction = Literal["start", "pause", "resume", "abort"]
 LayerName = Literal["probability", "certainty", "hormone"]
@@ -49,9 +53,10 @@ class _Open(BaseModel):
 
 
 class _In(BaseModel):
-    """Request bodies: a typo is a 422 naming the field, never silently ignored."""
+    """Request bodies: a typo is a 422 naming the field, never silently ignored; strict
+    types (false is not 0.0, "3" is not 3)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True)
 
 
 # -- health ------------------------------------------------------------------------------------
@@ -122,8 +127,10 @@ class CommandRequest(_In):
 class FleetCommandRequest(CommandRequest):
     """One command for many vehicles at once."""
 
-    vehicles: list[str] | None = Field(
-        None, description="vehicle ids; omitted = every connected vehicle (of `kind`)"
+    vehicles: list[VehicleIdText] | None = Field(
+        None,
+        max_length=1000,
+        description="vehicle ids ('LINK-SYSID'); omitted = every connected vehicle (of `kind`)",
     )
     kind: Literal["uav", "ugv"] | None = Field(None, description="only vehicles of this kind")
 

@@ -30,13 +30,20 @@ class _EmbeddedServer(uvicorn.Server):
         yield
 
 
-def bind_tcp(host: str, port: int) -> socket.socket:
-    """A listening, non-blocking TCP socket on (host, port); OSError names the address."""
+def bind_tcp(host: str, port: int, send_buffer_bytes: int | None = None) -> socket.socket:
+    """A listening, non-blocking TCP socket on (host, port); OSError names the address.
+
+    send_buffer_bytes fixes SO_SNDBUF (inherited by accepted connections): it bounds how much a
+    slow stream client can have queued in the kernel, so backpressure reaches the stream's
+    coalescing buffer instead of building an autotuned multi-megabyte backlog.
+    """
     infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
     family, kind, proto, _, addr = infos[0]
     sock = socket.socket(family, kind, proto)
     try:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        if send_buffer_bytes is not None:
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, send_buffer_bytes)
         sock.bind(addr)
         sock.listen(128)
         sock.setblocking(False)
@@ -56,10 +63,12 @@ class ApiServer:
         port: int = 8080,
         ws_max_size: int = 64 * 1024,
         limit_concurrency: int = 256,
+        send_buffer_bytes: int | None = 256 * 1024,
     ) -> None:
         self.app = app
         self.host = host
         self.port = port
+        self.send_buffer_bytes = send_buffer_bytes
         self.config = uvicorn.Config(
             app,
             log_config=None,
@@ -81,7 +90,7 @@ class ApiServer:
 
     async def start(self) -> ApiServer:
         """Bind and serve; returns once uvicorn accepts connections."""
-        self._sock = bind_tcp(self.host, self.port)
+        self._sock = bind_tcp(self.host, self.port, self.send_buffer_bytes)
         self.port = self._sock.getsockname()[1]
         self._server = _EmbeddedServer(self.config)
         self._task = asyncio.get_running_loop().create_task(

@@ -12,8 +12,12 @@ Wire format (JSON text frames, server -> client):
    "items": {key: payload | null}}
 `vehicle:*` payloads are VehicleOut, `mission:*` MissionOut, `metrics:*`
 {"summary": {...}, "latest": {series: [t_s, value]}}, `overlay:*` the program's overlay,
-`events` the newest fleet events [{t_s, kind, vehicle, detail}]. Client messages are read and
-ignored (the socket's max message size bounds them).
+`events` the newest fleet events [{t_s, kind, vehicle, detail}].
+
+Client -> server (optional): {"type": "flow", "window": k} then {"type": "ack", "seq": n} per
+update: credit-based flow control (see _Flow), which the dashboard uses so that a slow browser
+is never more than k updates behind. Anything else is ignored; the socket's maximum message
+size bounds what a client can send.
 """
 
 from __future__ import annotations
@@ -238,6 +242,58 @@ def origin_allowed(websocket: WebSocket, allowed_origins: frozenset[str]) -> boo
     return bool(host) and origin_host == host
 
 
+class _Flow:
+    """Optional credit-based flow control: at most `window` updates not yet acknowledged.
+
+    A client that sends {"type": "flow", "window": k} must then ack each update with
+    {"type": "ack", "seq": n}; the server sends nothing while k updates are unacknowledged,
+    so its LatestBuffer coalesces instead of the kernel's socket buffers filling with stale
+    states. Clients that never ask get plain TCP backpressure.
+    """
+
+    def __init__(self) -> None:
+        self.window: int | None = None
+        self.sent = 0
+        self.acked = 0
+        self.credit = asyncio.Event()
+        self.credit.set()
+
+    def on_text(self, text: str) -> None:
+        try:
+            msg = json.loads(text)
+        except ValueError:
+            return
+        if not isinstance(msg, dict):
+            return
+        kind, value = msg.get("type"), msg.get("window", msg.get("seq"))
+        if not isinstance(value, int) or isinstance(value, bool):
+            return
+        if kind == "flow" and 1 <= value <= 1000:
+            self.window = value
+            self.acked = self.sent
+        elif kind == "ack":
+            self.acked = max(self.acked, min(value, self.sent))
+        self._update()
+
+    def on_sent(self) -> None:
+        self.sent += 1
+        self._update()
+
+    def _update(self) -> None:
+        if self.window is None or self.sent - self.acked < self.window:
+            self.credit.set()
+        else:
+            self.credit.clear()
+
+
+async def _first(*aws: object) -> set[asyncio.Future]:
+    futs = [asyncio.ensure_future(a) for a in aws]  # type: ignore[call-overload]
+    done, pending = await asyncio.wait(futs, return_when=asyncio.FIRST_COMPLETED)
+    for f in pending:
+        f.cancel()
+    return done
+
+
 async def serve_stream(
     websocket: WebSocket, hub: StreamHub, allowed_origins: frozenset[str]
 ) -> None:
@@ -248,41 +304,42 @@ async def serve_stream(
     await websocket.accept()
     buf = hub.subscribe()
     gone = asyncio.Event()
+    flow = _Flow()
 
-    async def drain_incoming() -> None:
+    async def read_incoming() -> None:
         try:
             while True:
                 msg = await websocket.receive()
                 if msg["type"] == "websocket.disconnect":
                     break
+                if msg.get("text"):
+                    flow.on_text(msg["text"])
         except (WebSocketDisconnect, RuntimeError):
             pass
         finally:
             gone.set()
 
-    reader = asyncio.get_running_loop().create_task(drain_incoming())
-    seq = 0
+    reader = asyncio.get_running_loop().create_task(read_incoming())
     try:
         await websocket.send_text(json.dumps(hub.hello()))
         while not gone.is_set():
+            if not flow.credit.is_set():
+                await _first(flow.credit.wait(), gone.wait())
+                continue
             take = asyncio.ensure_future(buf.take())
-            stop = asyncio.ensure_future(gone.wait())
-            done, _ = await asyncio.wait({take, stop}, return_when=asyncio.FIRST_COMPLETED)
+            done = await _first(take, gone.wait())
             if take not in done:
-                take.cancel()
                 break
-            stop.cancel()
-            items = take.result()
-            seq += 1
             message = {
                 "type": "update",
-                "seq": seq,
+                "seq": flow.sent + 1,
                 "t_s": round(hub.runtime.cc.clock.now_s(), 3),
                 "sent_unix_ms": round(time.time() * 1000.0, 1),
                 "coalesced": buf.coalesced,
-                "items": items,
+                "items": take.result(),
             }
             await websocket.send_text(json.dumps(message, allow_nan=False))
+            flow.on_sent()
     except (WebSocketDisconnect, RuntimeError, ConnectionError):
         pass
     except Exception:
