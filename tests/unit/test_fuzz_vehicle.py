@@ -111,14 +111,16 @@ def test_vehicle_survives_10000_hostile_datagrams_and_keeps_serving() -> None:
                     ) + rng.randbytes(rng.randint(0, 20))
                 datagrams.append((data, port))
             datagrams.append((b"\xfd" * 20_000, targets[0][0]))  # oversized
-            for k, (data, port) in enumerate(datagrams):
+            for k, (data, port) in enumerate(datagrams, start=1):
                 attacker.send_raw(data, port)
-                if k % 50 == 49:
-                    time.sleep(0.004)  # let the vehicle drain its socket (kernel buffers are small)
-            time.sleep(0.5)
+                if k % 50 == 0 or k == len(datagrams):
+                    # wait for the vehicles to drain each batch: kernel UDP buffers are small
+                    deadline = time.monotonic() + 5.0
+                    while r.counters()["rx_datagrams"] < k and time.monotonic() < deadline:
+                        time.sleep(0.001)
             c = r.counters()
             assert r._thread is not None and r._thread.is_alive()
-            assert c["rx_datagrams"] >= 9_000
+            assert c["rx_datagrams"] == len(datagrams)
             assert c["rx_bad"] > 1000 and c["rx_messages"] > 2000
             assert c["rx_oversized"] == 1
             assert c["rx_handler_errors"] == 0
