@@ -45,6 +45,11 @@ SP_NONE, SP_VEL, SP_POS, SP_ACC = 0, 1, 2, 3
 FORCE_MAGIC = 21196.0  # MAV_CMD_COMPONENT_ARM_DISARM param2: force
 
 
+def each(mask: np.ndarray) -> list[int]:
+    """Indices where mask is set; cheap when none is (the common case every step)."""
+    return np.flatnonzero(mask).tolist() if mask.any() else []
+
+
 @dataclass(frozen=True, slots=True)
 class Event:
     """Something vehicle `index` must report: kind in {mode, reached, current, text, armed}."""
@@ -217,9 +222,11 @@ class FleetBase:
     # ---- per-step bookkeeping (vectorized) ---------------------------------------------------
     def _failsafe_step(self) -> None:
         """GCS-link loss -> failsafe mode after the timeout; resume when heartbeats return."""
+        if not self.gcs_seen.any():
+            return
         silent = (self.t_s - self.gcs_last_s) > self.gcs_timeout_s
         trip = self.gcs_seen & self.armed & silent & ~self.in_failsafe
-        for i in np.flatnonzero(trip):
+        for i in each(trip):
             self.in_failsafe[i] = True
             self.failsafe_count[i] += 1
             prev = int(self.mode[i])
@@ -229,7 +236,7 @@ class FleetBase:
             if prev != target:
                 self.set_mode(i, target, by_user=False)
         back = self.in_failsafe & ~silent
-        for i in np.flatnonzero(back):
+        for i in each(back):
             self.in_failsafe[i] = False
             prev = self.resume_mode[i]
             self.resume_mode[i] = None

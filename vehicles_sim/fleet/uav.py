@@ -58,6 +58,7 @@ from vehicles_sim.fleet.base import (
     SP_VEL,
     TAKEOFF,
     FleetBase,
+    each,
 )
 
 G_GROUND, G_ORBIT, G_GOTO, G_VEL, G_FOLLOW, G_TAKEOFF, G_LAND = range(7)
@@ -312,10 +313,13 @@ class UavFleet(FleetBase):
     def _offboard_guidance(self, t_s: float, guide: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Per-step OFFBOARD choices: setpoint, centre fallback (6.2.5.3) or failsafe hold."""
         off = self.mode == OFFBOARD
+        if not off.any():
+            self.fallback_follow[:] = False
+            return off, off
         last = np.maximum(self.sp_time_s, self.offboard_entered_s)
         fresh = (t_s - last) <= self.offboard_loss_s
         ctr = self.centre.fresh(t_s, self.centre_timeout_s)
-        for i in np.flatnonzero(off & ~fresh & ~ctr):
+        for i in each(off & ~fresh & ~ctr):
             self.offboard_lost[i] += 1
             self.text(i, "offboard setpoints lost: hold", mavlink.MAV_SEVERITY_WARNING)
             self.set_mode(i, HOLD, by_user=False)
@@ -337,7 +341,7 @@ class UavFleet(FleetBase):
         self._failsafe_step()
         guide = self.guide.copy()
         use_sp, _ = self._offboard_guidance(t_s, guide)
-        for i in np.flatnonzero(self.on_ground & self.armed & (guide != G_GROUND)):
+        for i in each(self.on_ground & self.armed & (guide != G_GROUND)):
             self._launch(i)
         p, x = self.params, self.state
         fp = p.flight_path_max_rad
@@ -450,7 +454,7 @@ class UavFleet(FleetBase):
     ) -> None:
         x = self.state
         alt = -x[:, DOWN]
-        for i in np.flatnonzero(~self.on_ground & (x[:, DOWN] > 0.0)):
+        for i in each(~self.on_ground & (x[:, DOWN] > 0.0)):
             if guide[i] == G_LAND:
                 self._touchdown(i)
             else:
@@ -458,14 +462,14 @@ class UavFleet(FleetBase):
                 x[i, DOWN] = 0.0
                 x[i, GAMMA] = max(x[i, GAMMA], 0.0)
         land_low = (guide == G_LAND) & ~self.on_ground & (alt <= 0.5)
-        for i in np.flatnonzero(land_low):
+        for i in each(land_low):
             self._touchdown(i)
         mission = self.mode == MISSION
         acc = np.maximum(self.acceptance_radius_m, turn_r)
-        for i in np.flatnonzero(mission & (guide == G_GOTO) & (goto_d < acc)):
+        for i in each(mission & (guide == G_GOTO) & (goto_d < acc)):
             self._advance_mission(i)
         done_climb = (guide == G_TAKEOFF) & (alt >= self.tgt_alt_m - TAKEOFF_DONE_M)
-        for i in np.flatnonzero(done_climb & ~self.on_ground):
+        for i in each(done_climb & ~self.on_ground):
             if self.mode[i] == MISSION:
                 self._advance_mission(i)
             elif self.mode[i] == TAKEOFF:
@@ -478,5 +482,5 @@ class UavFleet(FleetBase):
             arrive = timed & np.isnan(self.item_arrived_s) & (d < 1.2 * r_eff)
             self.item_arrived_s[arrive] = t_s
             over = timed & ((t_s - self.item_arrived_s) >= self.item_duration_s)
-            for i in np.flatnonzero(over):
+            for i in each(over):
                 self._advance_mission(i)

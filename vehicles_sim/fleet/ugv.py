@@ -42,6 +42,7 @@ from vehicles_sim.fleet.base import (
     SP_POS,
     SP_VEL,
     FleetBase,
+    each,
 )
 
 R_STOP, R_GOTO = 0, 1
@@ -191,7 +192,7 @@ class UgvFleet(FleetBase):
         seq = self.buffer.has_plans()
         last = np.maximum(self.sp_time_s, self.offboard_entered_s)
         fresh = (t_s - last) <= self.offboard_loss_s
-        for i in np.flatnonzero(off & ~seq & ~fresh):
+        for i in each(off & ~seq & ~fresh):
             self.offboard_lost[i] += 1
             self.text(i, "offboard setpoints lost: hold", 4)
             self.set_mode(i, HOLD, by_user=False)
@@ -233,10 +234,10 @@ class UgvFleet(FleetBase):
         d = np.hypot(*(self.pos_ne_m - self.tgt_ne_m).T)
         arrive = mission & np.isnan(self.arrived_s) & (d < self.acceptance_radius_m)
         self.arrived_s[arrive] = t_s
-        for i in np.flatnonzero(arrive & np.isinf(self.hold_s)):
+        for i in each(arrive & np.isinf(self.hold_s)):
             self.mission_done[i] = True
             self.emit(i, "reached", int(self.mission_seq[i]))
             self.guide[i] = R_STOP
         done = mission & ((t_s - self.arrived_s) >= np.nan_to_num(self.hold_s, nan=0.0))
-        for i in np.flatnonzero(done & ~np.isinf(self.hold_s)):
+        for i in each(done & ~np.isinf(self.hold_s)):
             self._advance_mission(i)
