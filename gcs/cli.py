@@ -24,6 +24,12 @@ _COMMANDS: dict[str, tuple[str, str, str, str]] = {
         "run the whole product: fleet, GCS, faces",
     ),
     "run": ("gcs.engines.run", "add_run_arguments", "run_run", "run one mission headless"),
+    "experiment": (
+        "gcs.engines.experiment",
+        "add_experiment_arguments",
+        "run_experiment",
+        "Monte Carlo sweeps on Dask",
+    ),
 }
 
 
