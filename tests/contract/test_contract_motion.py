@@ -31,8 +31,16 @@ def test_rover_arms_goes_offboard_and_accelerates_at_its_limit(gcs: RawGcs, sim)
     assert gcs.set_param(v.port, v.sysid, "COM_OF_LOSS_T", 3.0) == 3.0  # robust to a busy host
     since = time.monotonic()
     assert gcs.command(v.port, v.sysid, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,)) == 0
-    hb = gcs.wait_for(lambda m: True, "HEARTBEAT", v.sysid, since, timeout_s=1.0)
-    assert hb.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED  # heartbeat right after arming
+    armed = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+    gcs.wait_for(lambda m: m.base_mode & armed, "HEARTBEAT", v.sysid, since, timeout_s=1.0)
+    with gcs.lock:
+        t_ack = next(t for t, _, m in gcs.messages if t >= since and m.get_type() == "COMMAND_ACK")
+        t_hb = next(
+            t
+            for t, _, m in gcs.messages
+            if t >= since and m.get_type() == "HEARTBEAT" and m.base_mode & armed
+        )
+    assert t_hb - t_ack < 0.1  # sent right after arming, not at the next 1 Hz (0.2 s wall) beat
     _velocity(gcs, v.port, v.sysid, 6.0, 0.0)
     assert gcs.command(v.port, v.sysid, mavlink.MAV_CMD_DO_SET_MODE, (1, 6, 0)) == 0
     t_start = r.truth()["t_s"]
