@@ -15,6 +15,7 @@ import sys
 from gcs.api.serve import announce, start_faces
 from gcs.cliutil import host_port, setup_logging
 from gcs.config import load_scenario
+from gcs.config.scenario import Scenario
 from gcs.services.fleet_table import render_fleet
 from gcs.services.runtime import GcsRuntime, RuntimeOptions
 
@@ -22,6 +23,7 @@ log = logging.getLogger("swarmgcs.gcs")
 
 DEFAULT_HTTP = ("127.0.0.1", 8080)
 DEFAULT_VISER_PORT = 8081
+DEFAULT_DATA_DIR = "~/.local/share/swarmgcs"
 
 
 def add_gcs_arguments(p: argparse.ArgumentParser) -> None:
@@ -76,6 +78,19 @@ def add_gcs_arguments(p: argparse.ArgumentParser) -> None:
         metavar="HOST",
         help="Host header to accept (repeatable; default: the bind address and localhost)",
     )
+    p.add_argument(
+        "--data-dir",
+        default=DEFAULT_DATA_DIR,
+        metavar="DIR",
+        help="mission database (SQLite, WAL) and .tlog files; missions left active by a "
+        f"crashed control center are resumed from it (default {DEFAULT_DATA_DIR})",
+    )
+    p.add_argument("--no-data", action="store_true", help="keep no database or .tlogs")
+    p.add_argument(
+        "--start-mission",
+        action="store_true",
+        help="create and start the scenario's mission once its whole fleet is discovered",
+    )
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
     p.add_argument(
         "--time-scale", type=float, default=None, help="override the scenario time scale"
@@ -98,6 +113,7 @@ def runtime_options(args: argparse.Namespace) -> RuntimeOptions:
         http=None if args.no_http else args.http,
         viser_port=None if args.no_viser else args.viser_port,
         token_file=args.token_file,
+        data_dir=None if args.no_data else args.data_dir,
     )
 
 
@@ -118,6 +134,8 @@ async def serve_gcs(args: argparse.Namespace) -> int:
         )
         announce(faces)
         cc = runtime.cc
+        if args.start_mission and not runtime.missions.active():
+            runtime.cc.spawn(_start_when_fleet_ready(runtime, scenario), "start-mission")
         while not stop.is_set():
             try:
                 await asyncio.wait_for(stop.wait(), args.status_every)
@@ -132,6 +150,15 @@ async def serve_gcs(args: argparse.Namespace) -> int:
                 else:
                     log.info("no vehicles yet on %s", cc.addresses)
     return 0
+
+
+async def _start_when_fleet_ready(runtime: GcsRuntime, scenario: Scenario) -> None:
+    """--start-mission: wait for the scenario's fleet, then create and start its mission."""
+    while len(runtime.cc.store.records) < scenario.vehicle_count:
+        await asyncio.sleep(0.1)
+    mission = runtime.missions.create(scenario)
+    await runtime.missions.act(mission.id, "start")
+    log.info("mission %s started (%s)", mission.id, scenario.mission)
 
 
 def run_gcs(args: argparse.Namespace) -> int:

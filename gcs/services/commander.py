@@ -11,7 +11,7 @@ import asyncio
 import math
 import time
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -73,6 +73,7 @@ class Commander:
         self.min_wall_timeout_s = min_wall_timeout_s
         self._pending: dict[tuple[VehicleId, int], list[asyncio.Future]] = defaultdict(list)
         self.history: list[CommandResult] = []
+        self.on_result: list[Callable[[CommandResult], None]] = []
         self.unmatched_acks = 0
         ingest.tap("COMMAND_ACK", self._on_ack)
 
@@ -155,6 +156,8 @@ class Commander:
     ) -> CommandResult:
         res = CommandResult(str(vid), command_name(command), result, code, attempts, lat)
         self.history.append(res)
+        for cb in self.on_result:
+            cb(res)
         if len(self.history) > 10_000:
             del self.history[:5000]
         return res

@@ -92,6 +92,8 @@ class ControlCenter:
         self.store.on_event(self._on_event)
         self.on_discovered: list[Callable[[VehicleId], object]] = []
         self._configured: dict[VehicleId, asyncio.Event] = {}
+        # (link, datagram, outgoing) for every datagram in and out: the .tlog recorder
+        self.raw_listeners: list[Callable[[int, bytes, bool], None]] = []
 
     # -- lifecycle -----------------------------------------------------------------------------
     async def start(self) -> ControlCenter:
@@ -145,6 +147,8 @@ class ControlCenter:
 
     # -- wire ----------------------------------------------------------------------------------
     def _on_datagram(self, link_id: int, data: bytes, addr: Address) -> None:
+        for listener in self.raw_listeners:
+            listener(link_id, data, False)
         for msg in self.peers[link_id].decode(data, addr):
             self.ingest.handle(link_id, addr, msg)
 
@@ -161,7 +165,10 @@ class ControlCenter:
         addr = self.address_of(vid)
         if addr is None or vid.link >= len(self.transports):
             return False
-        self.transports[vid.link].send(self.peers[vid.link].pack(msg, addr), addr)
+        data = self.peers[vid.link].pack(msg, addr)
+        self.transports[vid.link].send(data, addr)
+        for listener in self.raw_listeners:
+            listener(vid.link, data, True)
         return True
 
     def spawn(self, coro: object, name: str) -> asyncio.Task:

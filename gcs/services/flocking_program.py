@@ -31,6 +31,8 @@ from gcs.domain.ids import VehicleId
 from gcs.domain.state import LinkState, VehicleKind, VehicleState
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.control_center import ControlCenter
+from gcs.services.mission_clock import MissionClock
+from gcs.services.mission_sink import MissionSink, NullSink, RecoveryInfo
 from gcs.services.offboard import OffboardKeeper
 from gcs.services.planner_process import PlannerProcess
 from gcs.swarm.delay_buffers import UgvStatus
@@ -76,9 +78,9 @@ class FlockingProgram:
         self.keeper: OffboardKeeper | None = None
         self.recorder = FlockingRecorder(self.cfg.d_m, self.cfg.range_m)
         self.origin = GeoOrigin(scenario.home.lat_deg, scenario.home.lon_deg, scenario.home.alt_m)
-        self.t_start: float | None = None
-        self._paused_total = 0.0
-        self._paused_at: float | None = None
+        self.clock = MissionClock(cc.clock)
+        self._sink: MissionSink = NullSink()
+        self._recovery: RecoveryInfo | None = None
         self._resumed = asyncio.Event()
         self._resumed.set()
         self.last_plan: UgvPlan | None = None
@@ -92,23 +94,33 @@ class FlockingProgram:
             "leader_pos_ne_m": [],
         }
 
-    # -- time ------------------------------------------------------------------------------------
+    # -- time and persistence ----------------------------------------------------------------------
+    @property
+    def sink(self) -> MissionSink:
+        """Where durable facts go (set by the mission manager)."""
+        return self._sink
+
+    @sink.setter
+    def sink(self, sink: MissionSink) -> None:
+        self._sink = sink
+        self.clock.sink = sink
+
+    def recover(self, info: RecoveryInfo) -> None:
+        """Continue a mission a crashed control center flew: its clock and its samples."""
+        self._recovery = info
+        self.recorder.samples.extend(info.metrics)
+
     def mission_time(self, now_s: float | None = None) -> float:
-        """Seconds of mission since the fleet was armed, pauses excluded."""
-        now = self.cc.clock.now_s() if now_s is None else now_s
-        if self.t_start is None:
-            return 0.0
-        paused = self._paused_total + (0.0 if self._paused_at is None else now - self._paused_at)
-        return now - self.t_start - paused
+        """Seconds of mission since the fleet was taken, pauses excluded."""
+        return self.clock.now(now_s)
 
     def _to_mission(self, vehicle_t_s: float, offset_s: float) -> float:
         """Vehicle time -> mission time (offset = control-center time - vehicle time)."""
-        return self.mission_time(vehicle_t_s + offset_s)
+        return self.clock.now(vehicle_t_s + offset_s)
 
     def _to_vehicle(self, mission_t_s: float, offset_s: float) -> float:
         """Mission time -> vehicle time (valid while not paused)."""
-        assert self.t_start is not None
-        return mission_t_s + self.t_start + self._paused_total - offset_s
+        return self.clock.to_control_center(mission_t_s) - offset_s
 
     # -- fleet views -------------------------------------------------------------------------------
     def _usable(self, kind: VehicleKind) -> list[VehicleState]:
@@ -231,8 +243,11 @@ class FlockingProgram:
         await self.planner.ready()  # spawn + imports take seconds: not on mission time
         ugvs = self._usable(VehicleKind.UGV) or ugvs
         uavs = self._usable(VehicleKind.UAV) or uavs
-        self.t_start = self.cc.clock.now_s()
-        first = await self.planner.call("plan_ugvs", 0.0, self._status(ugvs))
+        if self._recovery is not None:
+            self.clock.recover(self._recovery)
+        else:
+            self.clock.start()
+        first = await self.planner.call("plan_ugvs", self.mission_time(), self._status(ugvs))
         self.last_plan = first
         self._send_plan(first, {s.id.numeric: s for s in ugvs}, uavs)
         for s in uavs:  # hold course until the first guidance step
@@ -240,7 +255,11 @@ class FlockingProgram:
             assert vel is not None
             self._velocity_setpoint(s.id, (vel[0], vel[1], vel[2]))
         results = await self.cc.commander.arm(ugv_ids + uav_ids)
-        results += await self.cc.commander.set_mode(ugv_ids + uav_ids, "OFFBOARD")
+        if self.clock.paused:  # recovered while paused: hold until resumed
+            self._resumed.clear()
+            results += await self.cc.commander.hold(ugv_ids + uav_ids)
+        else:
+            results += await self.cc.commander.set_mode(ugv_ids + uav_ids, "OFFBOARD")
         failed = [r for r in results if not r.ok]
         if failed:
             log.warning(
@@ -274,7 +293,7 @@ class FlockingProgram:
 
     async def _plan_loop(self) -> None:
         period = self.cfg.period_s
-        k = 1
+        k = int(self.mission_time() / period) + 1
         while True:
             await self._resumed.wait()
             target = k * period
@@ -325,7 +344,7 @@ class FlockingProgram:
                 self.tracks["ugv_pos_ne_m"].append(np.round(ugv_pos, 2).tolist())
                 self.tracks["uav_pos_ned_m"].append(np.round(uav_pos, 1).tolist())
                 self.tracks["leader_pos_ne_m"].append(np.round(np.asarray(lp), 2).tolist())
-                self.recorder.record(
+                sample = self.recorder.record(
                     t,
                     ugv_pos,
                     np.array([s.vel_ned_m_s[:2] for s in ugvs], dtype=float),
@@ -334,6 +353,7 @@ class FlockingProgram:
                     uav_pos if len(uavs) else None,
                     uav_speed if len(uavs) else None,
                 )
+                self.sink.metric(t, sample)
             await self.cc.clock.sleep(1.0)
 
     # -- lifecycle --------------------------------------------------------------------------------
@@ -347,15 +367,13 @@ class FlockingProgram:
     async def pause(self) -> None:
         """Stop planning; rovers hold, UAVs loiter; the leader's clock stops."""
         self._resumed.clear()
-        self._paused_at = self.cc.clock.now_s()
+        self.clock.pause()
         self.cc.setpoints.clear()
         await self.cc.commander.hold(self._fleet_ids())
 
     async def resume(self) -> None:
         """Plan again from where the fleet is; back to offboard."""
-        if self._paused_at is not None:
-            self._paused_total += self.cc.clock.now_s() - self._paused_at
-            self._paused_at = None
+        self.clock.resume()
         ugvs = self._usable(VehicleKind.UGV)
         if ugvs and self.planner is not None:
             plan = await self.planner.call("plan_ugvs", self.mission_time(), self._status(ugvs))

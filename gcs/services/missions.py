@@ -12,15 +12,18 @@ import asyncio
 import contextlib
 import importlib
 import itertools
+import json
 import logging
 from collections.abc import Callable
 from typing import Any, Protocol
 
 import numpy as np
 
+from gcs.config import scenario_from_dict
 from gcs.config.scenario import Scenario
-from gcs.domain.mission import IllegalTransitionError, MissionRecord, MissionState
+from gcs.domain.mission import IllegalTransitionError, MissionRecord, MissionState, Transition
 from gcs.services.control_center import ControlCenter
+from gcs.services.mission_sink import MissionSink, NullSink, RecoveryInfo
 
 log = logging.getLogger(__name__)
 
@@ -66,6 +69,10 @@ class MissionProgram(Protocol):
         """Extra geometry for the map (leader, centre, planned tracks)."""
         ...
 
+    def recover(self, info: RecoveryInfo) -> None:
+        """Before run(): continue a mission a crashed control center was flying."""
+        ...
+
 
 ProgramFactory = Callable[[Scenario, ControlCenter, int], MissionProgram]
 
@@ -102,6 +109,8 @@ class Mission:
         self.seed = seed
         self.program: MissionProgram | None = None
         self.task: asyncio.Task | None = None
+        # (Unix time of mission t = 0, paused seconds so far, Unix time paused at) for recovery
+        self.clock: tuple[float | None, float, float | None] = (None, 0.0, None)
 
     @property
     def id(self) -> str:
@@ -121,6 +130,7 @@ class MissionManager:
         self.cc = cc
         self.program_factory = program_factory
         self.on_transition = on_transition
+        self.sink_factory: Callable[[Mission], MissionSink] | None = None
         self.missions: dict[str, Mission] = {}
         self._ids = itertools.count(1)
 
@@ -187,9 +197,61 @@ class MissionManager:
             raise MissionBusyError(mission.id, other.id)
         if mission.record.state != MissionState.CREATED:
             raise IllegalTransitionError(mission.id, "start", mission.record.state)
-        mission.program = self.program_factory(mission.scenario, self.cc, mission.seed)
+        mission.program = self._program(mission)
         self._apply(mission, "start")
         mission.task = self.cc.spawn(self._run(mission), f"mission-{mission.id}")
+
+    def _program(self, mission: Mission) -> MissionProgram:
+        program = self.program_factory(mission.scenario, self.cc, mission.seed)
+        program.sink = self.sink_factory(mission) if self.sink_factory else NullSink()  # type: ignore[attr-defined]
+        return program
+
+    def recover(
+        self,
+        rows: list[dict[str, Any]],
+        load: Callable[[str], RecoveryInfo],
+        mark_failed: Callable[[dict[str, Any], str], None],
+    ) -> list[str]:
+        """Re-adopt missions a previous control center left running or paused.
+
+        rows are mission rows (gcs.store.db); load(id) rebuilds their history. Each mission
+        either resumes on its own clock or is marked failed with the reason (mark_failed);
+        returns one line per mission saying which.
+        """
+        report = []
+        for row in rows:
+            mid = row["id"]
+            try:
+                scenario = scenario_from_dict(json.loads(row["scenario_json"]), f"mission {mid}")
+            except Exception as exc:  # the stored scenario no longer validates
+                report.append(f"{mid}: not resumed: stored scenario invalid: {exc}")
+                mark_failed(row, f"recovery: stored scenario invalid: {exc}")
+                continue
+            state = MissionState(row["state"])
+            rec = MissionRecord(
+                mid, row["scenario"], row["kind"], state, created_s=row["created_s"] or 0.0
+            )
+            rec.started_s = row["started_s"]
+            mission = Mission(rec, scenario, int(row["seed"]))
+            self.missions[mid] = mission
+            if row["started_wall"] is None:
+                self._apply(mission, "fail", "recovery: the mission had not started flying")
+                report.append(f"{mid}: not resumed: it had not started flying")
+                continue
+            info = load(mid)
+            mission.clock = (info.started_wall, info.paused_total_s, info.paused_at_wall)
+            mission.program = self._program(mission)
+            mission.program.recover(info)
+            mission.task = self.cc.spawn(self._run(mission), f"mission-{mid}")
+            report.append(f"{mid}: resumed {state.value} at mission time {info.elapsed_s():.1f} s")
+            log.warning(
+                "recovered mission %s (%s) at t = %.1f s", mid, state.value, info.elapsed_s()
+            )
+        for n in range(1, len(self.missions) + 2):
+            if f"m{n}" not in self.missions:
+                self._ids = itertools.count(n)
+                break
+        return report
 
     async def _run(self, mission: Mission) -> None:
         assert mission.program is not None
@@ -231,6 +293,10 @@ class MissionManager:
         if mission.program is not None:
             await mission.program.abort()
         self._apply(mission, "abort", "operator abort")
+
+    def restore(self, mission: Mission, history: list[Transition]) -> None:
+        """Attach previously recorded transitions (history shown by the API)."""
+        mission.record.history[:0] = history
 
     async def wait(self, mission_id: str) -> Mission:
         """Wait for a started mission's loop to end."""

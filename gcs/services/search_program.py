@@ -30,6 +30,8 @@ from gcs.domain.state import LinkState, VehicleKind, VehicleState
 from gcs.link.codec import MAVLinkMessage
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.control_center import ControlCenter
+from gcs.services.mission_clock import MissionClock
+from gcs.services.mission_sink import MissionSink, NullSink, RecoveryInfo
 from gcs.services.offboard import OffboardKeeper
 from gcs.services.planner_process import PlannerProcess
 from gcs.services.search_worker import SearchReport
@@ -49,12 +51,25 @@ CHECKPOINTS_S = (600.0, 1200.0, 1800.0, 2400.0, 3000.0, 3600.0, 4800.0, 6000.0, 
 
 @dataclass(frozen=True, slots=True)
 class Declared:
-    """A detection the map declared (or updated), in mission time, with the UAV clock offset
-    that maps it back to vehicle (simulator) time for scoring."""
+    """A detection the map declared (or updated) at mission time t_s, and the vehicle
+    (simulator) time of the observation that caused it, for scoring against truth."""
 
     t_s: float
     vehicle_t_s: float
-    detection: Detection
+    detection: dict[str, Any]
+
+
+def detection_dict(d: Detection) -> dict[str, Any]:
+    """A Detection as JSON-able data."""
+    return {
+        "id": d.id,
+        "cell": d.cell,
+        "pos_ne_m": list(d.pos_ne_m),
+        "first_s": d.first_s,
+        "last_s": d.last_s,
+        "probability": d.probability,
+        "prior_id": d.prior_id,
+    }
 
 
 class SearchProgram:
@@ -81,9 +96,9 @@ class SearchProgram:
         self.planner: PlannerProcess | None = None
         self.report: SearchReport | None = None
         self.keeper: OffboardKeeper | None = None
-        self.t_start: float | None = None
-        self._paused_total = 0.0
-        self._paused_at: float | None = None
+        self.clock = MissionClock(cc.clock)
+        self._sink: MissionSink = NullSink()
+        self._recovery: RecoveryInfo | None = None
         self._resumed = asyncio.Event()
         self._resumed.set()
         self.plans: dict[int, TrackPlan] = {}
@@ -105,17 +120,33 @@ class SearchProgram:
         self._untap = cc.ingest.tap("SWARM_SEARCH_OBS", self._on_obs)
 
     # -- time ------------------------------------------------------------------------------------
+    @property
+    def sink(self) -> MissionSink:
+        """Where durable facts go (set by the mission manager)."""
+        return self._sink
+
+    @sink.setter
+    def sink(self, sink: MissionSink) -> None:
+        self._sink = sink
+        self.clock.sink = sink
+
+    def recover(self, info: RecoveryInfo) -> None:
+        """Continue a mission a crashed control center flew (clock, map, samples, detections)."""
+        self._recovery = info
+        for row in info.metrics:
+            for key in self.samples:
+                self.samples[key].append(float(row.get(key, math.nan)))
+        for det in info.detections:
+            t = float(det.get("declared_s", det.get("first_s", 0.0)))
+            self.declared.append(Declared(t, float(det.get("vehicle_t_s", t)), det))
+
     def mission_time(self, now_s: float | None = None) -> float:
         """Mission seconds since start, pauses excluded."""
-        now = self.cc.clock.now_s() if now_s is None else now_s
-        if self.t_start is None:
-            return 0.0
-        paused = self._paused_total + (0.0 if self._paused_at is None else now - self._paused_at)
-        return now - self.t_start - paused
+        return self.clock.now(now_s)
 
     # -- observations ----------------------------------------------------------------------------
     def _on_obs(self, vid: VehicleId, msg: MAVLinkMessage) -> None:
-        if self.t_start is None or self._paused_at is not None:
+        if not self.clock.started or self.clock.paused:
             return
         rec = self.cc.store.record(vid)
         if rec is None or rec.clock_offset_s is None:
@@ -128,7 +159,9 @@ class SearchProgram:
         t = self.mission_time(vehicle_t + rec.clock_offset_s)
         if self.planner is None:
             return
-        self.planner.cast("ingest", vid.numeric, t, (msg.pos_n, msg.pos_e), cells, detected)
+        pos = (float(msg.pos_n), float(msg.pos_e))
+        self.planner.cast("ingest", vid.numeric, t, pos, cells, detected)
+        self.sink.observation(vid.numeric, t, pos, cells, detected)
         self.observations += 1
         self._vehicle_minus_mission = vehicle_t - t
 
@@ -195,12 +228,24 @@ class SearchProgram:
             self.planner.close()
 
     async def _fly(self, ids: list[VehicleId]) -> str:
-        self.t_start = self.cc.clock.now_s()
+        assert self.planner is not None
+        if self._recovery is not None:
+            for vehicle, t, pos, cells, detected in self._recovery.observations:
+                self.planner.cast("ingest", vehicle, t, pos, cells, detected)
+            self.observations = len(self._recovery.observations)
+            self.clock.recover(self._recovery)
+            self._absorb(await self.planner.call("report", self.mission_time()), record=False)
+        else:
+            self.clock.start()
         uavs = self._uavs()
         await self._decide(uavs)
         self._guide(uavs)
         res = await self.cc.commander.arm(ids)
-        res += await self.cc.commander.set_mode(ids, "OFFBOARD")
+        if self.clock.paused:  # recovered while paused: loiter until resumed
+            self._resumed.clear()
+            res += await self.cc.commander.hold(ids)
+        else:
+            res += await self.cc.commander.set_mode(ids, "OFFBOARD")
         bad = [r for r in res if not r.ok]
         if bad:
             log.warning(
@@ -233,11 +278,17 @@ class SearchProgram:
         n = len(self.report.detections) if self.report else 0
         return f"searched {self.scenario.duration_s:g} s; {n} detections declared"
 
-    def _absorb(self, report: SearchReport) -> None:
+    def _absorb(self, report: SearchReport, record: bool = True) -> None:
         self.report = report
         self.plans.update(report.plans)
+        if not record:  # a rebuilt map re-declares what was already recorded
+            return
         for t, det in report.found:
-            self.declared.append(Declared(t, t + self._vehicle_minus_mission, det))
+            d = detection_dict(det)
+            d["declared_s"] = t
+            d["vehicle_t_s"] = t + self._vehicle_minus_mission
+            self.declared.append(Declared(t, d["vehicle_t_s"], d))
+            self.sink.detection(t, d)
         for why in report.rejected:
             log.warning("search observation rejected: %s", why)
 
@@ -267,7 +318,7 @@ class SearchProgram:
 
     async def _decision_loop(self) -> None:
         period = self.cfg.decision_period_s
-        k = 1
+        k = int(self.mission_time() / period) + 1
         while True:
             await self._resumed.wait()
             wait = k * period - self.mission_time()
@@ -295,6 +346,7 @@ class SearchProgram:
         s["coverage_fraction"].append(r.coverage_fraction)
         s["entropy_bits"].append(r.entropy_bits)
         s["detections"].append(float(len(r.detections)))
+        self.sink.metric(t, {k: v[-1] for k, v in s.items()})
         by_id = {u.id: u.pos_ned_m for u in self._uavs()}
         self.tracks["t_s"].append(t)
         self.tracks["uav_pos_ned_m"].append(
@@ -302,7 +354,7 @@ class SearchProgram:
         )
 
     async def _sample_loop(self) -> None:
-        next_sample = 0.0
+        next_sample = (self.samples["t_s"][-1] + SAMPLE_PERIOD_S) if self.samples["t_s"] else 0.0
         while True:
             await self._resumed.wait()
             for u in self._uavs():
@@ -337,15 +389,13 @@ class SearchProgram:
     async def pause(self) -> None:
         """UAVs loiter; the map stops ageing (mission time stops)."""
         self._resumed.clear()
-        self._paused_at = self.cc.clock.now_s()
+        self.clock.pause()
         self.cc.setpoints.clear()
         await self.cc.commander.hold(self._fleet())
 
     async def resume(self) -> None:
         """Re-plan from where the UAVs are and fly on."""
-        if self._paused_at is not None:
-            self._paused_total += self.cc.clock.now_s() - self._paused_at
-            self._paused_at = None
+        self.clock.resume()
         uavs = self._uavs()
         if uavs and self.planner is not None:
             await self._decide(uavs)
@@ -368,18 +418,7 @@ class SearchProgram:
 
     def detections(self) -> list[dict[str, Any]]:
         """Cells the map believes hold targets."""
-        return [
-            {
-                "id": d.id,
-                "cell": d.cell,
-                "pos_ne_m": list(d.pos_ne_m),
-                "first_s": d.first_s,
-                "last_s": d.last_s,
-                "probability": d.probability,
-                "prior_id": d.prior_id,
-            }
-            for d in (self.report.detections if self.report else [])
-        ]
+        return [detection_dict(d) for d in (self.report.detections if self.report else [])]
 
     def _coverage_at(self) -> dict[str, float | None]:
         t = np.asarray(self.samples["t_s"])
