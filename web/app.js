@@ -17,8 +17,11 @@
   const API = "api/v1";
   const TOKEN_KEY = "swarmgcs-token";
   const VIRIDIS = [
-    [68, 1, 84], [71, 44, 122], [59, 81, 139], [44, 113, 142], [33, 144, 141],
-    [39, 173, 129], [92, 200, 99], [170, 220, 50], [253, 231, 37],
+    [68, 1, 84], [72, 24, 106], [71, 45, 123], [66, 64, 134],
+    [59, 82, 139], [51, 99, 141], [44, 114, 142], [38, 130, 142],
+    [33, 145, 140], [31, 160, 136], [40, 174, 128], [63, 188, 115],
+    [94, 201, 98], [132, 212, 75], [173, 220, 48], [216, 226, 25],
+    [253, 231, 37],
   ]; // same anchors as gcs/views/colormap.py
   const COLORS = {
     uav: "#2878ff", ugv: "#ff8c00", other: "#b0b0b0", lost: "#969696", leader: "#e600b4",
@@ -29,7 +32,9 @@
     {
       canvas: "plot1",
       a: { names: ["coverage_fraction"], label: "coverage", color: "#3ddc84", min: 0, max: 1 },
-      b: { names: ["targets_found"], label: "targets found", color: "#ffc857", min: 0 },
+      b: {
+        names: ["targets_found", "detections"], label: "targets found", color: "#ffc857", min: 0,
+      },
     },
     {
       canvas: "plot2",

@@ -10,15 +10,14 @@ from __future__ import annotations
 
 import logging
 
-from fastapi import FastAPI, Request
+from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
-from fastapi.responses import JSONResponse
 from starlette.middleware.trustedhost import TrustedHostMiddleware
-from starlette.routing import Match
 
 from gcs.api import routes_mission_data, routes_missions, routes_vehicles, routes_web
 from gcs.api.auth import BearerGuard, check_token_text
 from gcs.api.context import ApiContext, ApiSettings
+from gcs.api.errors import InternalErrorGuard, method_not_allowed
 from gcs.api.limits import BodySizeLimit
 from gcs.api.stream import StreamHub
 from gcs.services.runtime import GcsRuntime
@@ -26,24 +25,6 @@ from gcs.services.runtime import GcsRuntime
 log = logging.getLogger(__name__)
 
 API_PREFIX = "/api/v1"
-
-
-async def _internal_error(request: Request, exc: Exception) -> JSONResponse:
-    log.exception("unhandled error on %s %s", request.method, request.url.path, exc_info=exc)
-    return JSONResponse(
-        {"detail": f"internal error ({type(exc).__name__}); see the GCS log"}, status_code=500
-    )
-
-
-async def _method_not_allowed(request: Request, exc: Exception) -> JSONResponse:
-    """405 whose Allow lists every method of the path (Starlette names only one route's)."""
-    methods = []
-    for method in ("GET", "HEAD", "POST", "PUT", "PATCH", "DELETE"):
-        scope = {**request.scope, "method": method}
-        if any(route.matches(scope)[0] == Match.FULL for route in request.app.router.routes):
-            methods.append(method)
-    allow = ", ".join(methods)
-    return JSONResponse({"detail": "Method Not Allowed"}, status_code=405, headers={"Allow": allow})
 
 
 def create_app(runtime: GcsRuntime, settings: ApiSettings) -> FastAPI:
@@ -68,8 +49,8 @@ def create_app(runtime: GcsRuntime, settings: ApiSettings) -> FastAPI:
     app.include_router(routes_mission_data.router, prefix=API_PREFIX)
     app.include_router(routes_web.router)
     routes_web.mount_static(app, settings.web_dir)
-    app.add_exception_handler(Exception, _internal_error)
-    app.add_exception_handler(405, _method_not_allowed)
+    app.add_exception_handler(405, method_not_allowed)
+    app.add_middleware(InternalErrorGuard)
     if settings.cors_origins:
         app.add_middleware(
             CORSMiddleware,

@@ -10,7 +10,7 @@ programs and the faces agree without importing each other:
   `overlay()['area']`.
 - `metrics()` -> {'summary': {key: number | null | {key: number | null}},
   'series': {name: [[t_s, value], ...]}}. Series the dashboard plots when present (first name
-  found of each): search — coverage_fraction, targets_found; flocking —
+  found of each): search — coverage_fraction, targets_found | detections; flocking —
   neighbor_error_mean_m | mean_neighbor_distance_error_m, velocity_mismatch_m_s.
 - `detections()` -> [{'pos_ne_m': [n, e], 't_s': float, 'id'?, 'vehicle'?, 'confidence'?,
   'target_id'?, ...}] (extra keys are passed through).

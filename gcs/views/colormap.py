@@ -1,4 +1,5 @@
-"""The one colour map of the faces (viridis, sampled at nine anchors), numpy only.
+"""The one colour map of the faces (matplotlib's viridis at 17 anchors, linear between), numpy
+only; within 6/255 of viridis everywhere.
 
 The dashboard (web/app.js) uses the same anchors, so the PNG from the API, the browser heat map
 and the 3D ground texture show a value in the same colour.
@@ -12,13 +13,21 @@ from numpy.typing import ArrayLike, NDArray
 VIRIDIS_ANCHORS = np.array(
     [
         (68, 1, 84),
-        (71, 44, 122),
-        (59, 81, 139),
-        (44, 113, 142),
-        (33, 144, 141),
-        (39, 173, 129),
-        (92, 200, 99),
-        (170, 220, 50),
+        (72, 24, 106),
+        (71, 45, 123),
+        (66, 64, 134),
+        (59, 82, 139),
+        (51, 99, 141),
+        (44, 114, 142),
+        (38, 130, 142),
+        (33, 145, 140),
+        (31, 160, 136),
+        (40, 174, 128),
+        (63, 188, 115),
+        (94, 201, 98),
+        (132, 212, 75),
+        (173, 220, 48),
+        (216, 226, 25),
         (253, 231, 37),
     ],
     dtype=float,

@@ -165,3 +165,37 @@ def test_truth_only_with_a_source() -> None:
 def test_no_truth_in_a_real_deployment(client: httpx.Client) -> None:
     r = client.get("/api/v1/truth")
     assert r.status_code == 404 and "not a simulation" in r.json()["detail"]
+
+
+class _BrokenProgram:
+    """A program whose data methods raise: the API answers 500 JSON and keeps serving."""
+
+    def __init__(self, scenario, cc, seed) -> None:
+        from tests.api.programs import GridProgram
+
+        self._inner = GridProgram(scenario, cc, seed)
+        self.kind = "search"
+
+    def __getattr__(self, name):
+        return getattr(self._inner, name)
+
+    def metrics(self):
+        raise ZeroDivisionError("broken metrics")
+
+    def layers(self):
+        raise RuntimeError("broken layers")
+
+
+def test_a_failing_program_is_a_500_not_a_dead_connection() -> None:
+    with (
+        LiveGcs("search", ["time_scale=10"], program_factory=_BrokenProgram) as gcs,
+        httpx.Client(base_url=gcs.base_url) as c,
+    ):
+        mid = c.post("/api/v1/missions", json={"scenario": "search"}, headers=AUTH).json()["id"]
+        assert c.post(f"/api/v1/missions/{mid}/start", headers=AUTH).status_code == 200
+        r = c.get(f"/api/v1/missions/{mid}/metrics")
+        assert r.status_code == 500 and "ZeroDivisionError" in r.json()["detail"]
+        # the same keep-alive connection keeps working; layers() failing means "no layers"
+        assert c.get(f"/api/v1/missions/{mid}").json()["layers"] == []
+        assert c.get(f"/api/v1/missions/{mid}/map").status_code == 404
+        assert c.get("/api/v1/health").status_code == 200
