@@ -23,6 +23,7 @@ _COMMANDS: dict[str, tuple[str, str, str, str]] = {
         "run_demo",
         "run the whole product: fleet, GCS, faces",
     ),
+    "replay": ("gcs.replay", "add_replay_arguments", "run_replay", "play .tlog files back"),
     "run": ("gcs.engines.run", "add_run_arguments", "run_run", "run one mission headless"),
     "experiment": (
         "gcs.engines.experiment",

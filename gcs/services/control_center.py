@@ -59,8 +59,11 @@ class ControlCenter:
         links: int | None = None,
         clock: SimClock | None = None,
         telemetry_hz: float | None = None,
+        passive: bool = False,
     ) -> None:
         self.scenario = scenario
+        # passive: only listen (replay, monitoring): no heartbeats, requests or time sync
+        self.passive = passive
         host = listen[0] if listen else scenario.link.gcs_host
         port = listen[1] if listen else scenario.link.gcs_port
         self.listen: Address = (host, port)
@@ -104,12 +107,11 @@ class ControlCenter:
             await t.open(host, 0 if port == 0 else port + link)
             self.transports.append(t)
         loop = asyncio.get_running_loop()
-        self._tasks = [
-            loop.create_task(self._heartbeat_loop(), name="gcs-heartbeat"),
-            loop.create_task(self._liveness_loop(), name="gcs-liveness"),
-        ]
-        self.setpoints.start()
-        self.timesync.start()
+        self._tasks = [loop.create_task(self._liveness_loop(), name="gcs-liveness")]
+        if not self.passive:
+            self._tasks.append(loop.create_task(self._heartbeat_loop(), name="gcs-heartbeat"))
+            self.setpoints.start()
+            self.timesync.start()
         log.info(
             "control center listening on %s (%d link%s), time scale %g",
             ", ".join(f"{h}:{p}" for h, p in self.addresses),
@@ -215,7 +217,7 @@ class ControlCenter:
             logging.WARNING if ev.kind in ("lost", "duplicate_sysid", "rebooted") else logging.INFO
         )
         log.log(level, "%s %s %s", ev.kind, ev.vehicle, ev.detail)
-        if ev.kind in ("discovered", "rebooted") and ev.vehicle is not None:
+        if ev.kind in ("discovered", "rebooted") and ev.vehicle is not None and not self.passive:
             self.timesync.forget(ev.vehicle)
             self.spawn(self._configure(ev.vehicle), f"configure-{ev.vehicle}")
             for cb in self.on_discovered:

@@ -39,6 +39,7 @@ class RuntimeOptions:
     token_file: str = "~/.config/swarmgcs/api.token"
     data_dir: str | Path | None = None  # mission database + .tlog files; None: nothing kept
     recover: bool = True  # resume missions a previous control center left active
+    passive: bool = False  # listen only (replay): no heartbeats, commands or time sync
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -48,7 +49,7 @@ class GcsRuntime:
     def __init__(self, scenario: Scenario, options: RuntimeOptions | None = None) -> None:
         self.scenario = scenario
         self.options = options or RuntimeOptions()
-        self.cc = ControlCenter(scenario, listen=self.options.listen)
+        self.cc = ControlCenter(scenario, listen=self.options.listen, passive=self.options.passive)
         self.missions = MissionManager(self.cc)
         self.tracks = TrackRecorder(self.cc.store, self.cc.clock)
         self.truth: TruthSource | None = None
