@@ -15,6 +15,8 @@ from pydantic import Field, model_validator
 
 from gcs.config.base import StrictModel
 
+MAX_SEQUENCE_ELEMENTS = 8  # SWARM_ACCEL_SEQUENCE carries up to 8 accelerations
+
 
 class PsoConfig(StrictModel):
     """Inertia-weight PSO (6.5 read with the section 6.2.4 parameters)."""
@@ -51,16 +53,18 @@ class MemeticConfig(StrictModel):
 class ApfConfig(StrictModel):
     """Olfati-Saber algorithm 2 gains (the chapter gives none, DESIGN.md section 6).
 
-    u_i = sum phi_alpha n_ij + consensus_gain sum a_ij (v_j - v_i)
-          - c1 sigma_1(r_i - r_vl) - c2 (v_i - v_vl)   (+ barrier gradient, like the RHC).
-    The law is applied as a zero-order hold at the control period, as the RHC is.
+    u_i = potential_gain sum phi_alpha n_ij + consensus_gain sum a_ij (v_j - v_i)
+          - c1 sigma_1(r_i - r_vl) - c2 (v_i - v_vl) - barrier_gain grad(barrier).
+    The law is applied as a zero-order hold at the control period. Defaults are tuned for a
+    0.1 s period (`period_s = 0.1, horizon_s = 0.3`): at the RHC's 1 s no gains we tried
+    both kept the sampled loop stable and resisted collapse onto the leader (README).
     """
 
-    c1: float = Field(1.0, ge=0.0)
-    c2: float = Field(0.6, ge=0.0)
-    consensus_gain: float = Field(0.3, ge=0.0)
+    c1: float = Field(15.0, ge=0.0)
+    c2: float = Field(3.0, ge=0.0)
+    consensus_gain: float = Field(1.0, ge=0.0)
     potential_gain: float = Field(1.0, ge=0.0)
-    barrier: bool = True
+    barrier_gain: float = Field(100.0, ge=0.0)
 
 
 class LeaderLeg(StrictModel):
@@ -185,8 +189,15 @@ class FlockingConfig(StrictModel):
         return round(self.horizon_s / self.period_s)
 
     @property
-    def sequence_length(self) -> int:
-        """Elements sent per UGV: the horizon, extended to cover n_tau periods of delay."""
+    def max_lead_steps(self) -> int:
+        """Most periods a plan may commit ahead: n_tau + 1 (delays up to n_tau T), within one
+        SWARM_ACCEL_SEQUENCE; 0 without compensation."""
         if not self.delay_compensation:
-            return self.horizon_steps
-        return max(self.horizon_steps, self.n_tau + 1)
+            return 0
+        return max(0, min(self.n_tau + 1, MAX_SEQUENCE_ELEMENTS - self.horizon_steps))
+
+    @property
+    def sequence_length(self) -> int:
+        """Elements sent per UGV in every plan: the lead, the horizon, and leader feed-forward
+        padding (fixed, so a plan always fits one SWARM_ACCEL_SEQUENCE)."""
+        return min(MAX_SEQUENCE_ELEMENTS, self.horizon_steps + self.max_lead_steps)

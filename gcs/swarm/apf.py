@@ -9,7 +9,7 @@ Erratum (DESIGN.md section 6): the chapter gives no gains, and the literal linea
 term -c1 (r_i - r_gamma) pulls every agent onto the leader and collapses the flock, so the
 bounded sigma_1 feedback of Olfati-Saber is used. Like the RHC it runs in the control center at
 the control period (zero-order hold of delta), adds the same barrier below the safety distance
-(switchable), and returns a whole sequence by rolling the law forward on the prediction model,
+(its own gain), and returns a whole sequence by rolling the law forward on the prediction model,
 so the UGV input buffers work the same for both controllers.
 """
 
@@ -48,10 +48,10 @@ def apf_acceleration(
     z = (root - 1.0) / potential.epsilon
     _, ph, adj, _ = potential.pair_profile(z)
     force = (g.potential_gain * ph / root)[:, None] * d  # on i, toward j when stretched
-    if g.barrier and cfg.safety_distance_m > 0.0 and cfg.barrier_weight > 0.0:
+    if g.barrier_gain > 0.0 and cfg.safety_distance_m > 0.0:
         dist = np.sqrt(sq)
         db = barrier_derivative(dist, cfg.safety_distance_m)  # <= 0
-        force += (cfg.barrier_weight * db / np.maximum(dist, 1e-6))[:, None] * d
+        force += (g.barrier_gain * db / np.maximum(dist, 1e-6))[:, None] * d
     force += (g.consensus_gain * adj)[:, None] * (vel_ne_m_s[j] - vel_ne_m_s[i])
     np.add.at(u, i, force)
     np.add.at(u, j, -force)

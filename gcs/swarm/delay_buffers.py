@@ -17,6 +17,8 @@ our reading of them and are what the tests pin down.
 
 from __future__ import annotations
 
+import itertools
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Literal
@@ -229,13 +231,23 @@ class DownlinkDelayEstimator:
     A rover executes the newest plan that covers now from the moment it arrives, so the first
     report (by vehicle stamp) in which rover i names plan p bounds p's delay from above within
     one telemetry period: sample = stamp - send time of p. The estimate is a high quantile of
-    the recent samples (random delays must be covered), or `assumed_s` before any sample.
+    the recent samples (random delays must be covered); before the first sample it is
+    `initial_s` once reports carry plan ids, and `uninformed_s` while none ever has (a link
+    that never reports executed plans cannot be measured).
     """
 
-    def __init__(self, assumed_s: float, quantile: float = 0.9, window: int = 60) -> None:
+    def __init__(
+        self,
+        initial_s: float,
+        uninformed_s: float = 0.0,
+        quantile: float = 0.9,
+        window: int = 60,
+    ) -> None:
         if not 0.0 <= quantile <= 1.0:
             raise ValueError(f"quantile must be in [0, 1], got {quantile}")
-        self.assumed_s = assumed_s
+        self.initial_s = initial_s
+        self.uninformed_s = uninformed_s
+        self.informed = False
         self.quantile = quantile
         self._samples: deque[float] = deque(maxlen=window)
         self._sent_s: dict[int, float] = {}
@@ -252,6 +264,7 @@ class DownlinkDelayEstimator:
         """Take the executed-plan reports of a status batch."""
         if status.active_plan_id is None:
             return
+        self.informed = True
         for uid, pid, stamp in zip(
             np.asarray(status.ids).tolist(),
             np.asarray(status.active_plan_id).tolist(),
@@ -273,7 +286,7 @@ class DownlinkDelayEstimator:
     def estimate_s(self) -> float:
         """The delay to plan for."""
         if not self._samples:
-            return self.assumed_s
+            return self.initial_s if self.informed else self.uninformed_s
         return float(np.quantile(np.asarray(self._samples), self.quantile))
 
 
@@ -294,8 +307,9 @@ def predict_to(
 
     `executed` is the control center's replica of the UGVs' input buffers (row k = status row
     k) holding the plans sent, so the prediction applies the same elements the rovers apply,
-    braking included. Each UGV is stepped with its own step size so all land exactly on now_s.
-    Stamps in the future (clock skew) are not rewound.
+    braking included. Steps run on an absolute grid of `max_step_s` (so plan elements, which
+    start on multiples of the control period, are never straddled); each UGV joins the grid
+    at its own stamp. Stamps in the future (clock skew) are not rewound.
     """
     if executed.n_vehicles != len(status.ids):
         raise ValueError(
@@ -303,16 +317,21 @@ def predict_to(
         )
     pos = np.array(status.pos_ne_m, dtype=float)
     vel = np.array(status.vel_ne_m_s, dtype=float)
-    age = np.maximum(now_s - np.asarray(status.stamp_s, dtype=float), 0.0)
-    if len(age) == 0 or age.max() <= 0.0:
+    stamp = np.asarray(status.stamp_s, dtype=float)
+    if len(stamp) == 0 or stamp.min() >= now_s:
         return pos, vel
-    steps = int(np.ceil(age.max() / max_step_s))
-    h = age / steps
-    t = np.asarray(status.stamp_s, dtype=float).copy()
-    for _ in range(steps):
-        acc, _ = executed.command(t + 0.5 * h, vel, accel_max_m_s2, max(max_step_s, 1e-3))
+    first = math.floor(stamp.min() / max_step_s + 1e-9) + 1
+    last = math.ceil(now_s / max_step_s - 1e-9)
+    inner = [k * max_step_s for k in range(first, last)]
+    grid = [float(stamp.min()), *inner, float(now_s)]
+    for g0, g1 in itertools.pairwise(grid):
+        a = np.maximum(g0, stamp)
+        b = np.maximum(g1, stamp)
+        h = b - a
+        if not np.any(h > 0.0):
+            continue
+        acc, _ = executed.command(0.5 * (a + b), vel, accel_max_m_s2, max_step_s)
         pos, vel = step_double_integrator(pos, vel, acc, h[:, None], accel_max_m_s2, speed_max_m_s)
-        t = t + h
     return pos, vel
 
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from gcs.config.flocking import FlockingConfig
+from gcs.config.flocking import MAX_SEQUENCE_ELEMENTS, FlockingConfig
 from gcs.config.vehicles import UavFleetConfig, UgvFleetConfig
 from gcs.swarm.apf import ApfPlanner
 from gcs.swarm.delay_buffers import (
@@ -41,7 +41,7 @@ from gcs.swarm.uav_guidance import GuidanceParams, UavCommand, guide_uavs
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-MAX_SEQUENCE = 8  # elements in one SWARM_ACCEL_SEQUENCE
+MAX_SEQUENCE = MAX_SEQUENCE_ELEMENTS
 _LEAD_TOLERANCE = 0.2  # periods: a smaller measured delay is taken as none
 
 
@@ -100,7 +100,9 @@ class FlockingController:
         else:
             self.planner = RhcPlanner(cfg, ugv.accel_max_m_s2, ugv.speed_max_m_s, seed)
         self.status = StatusBuffer()
-        self.delay = DownlinkDelayEstimator(cfg.initial_downlink_delay_s)
+        self.delay = DownlinkDelayEstimator(
+            cfg.initial_downlink_delay_s, uninformed_s=cfg.assumed_downlink_delay_s or 0.0
+        )
         self.plan_id = 0
         self._last_start_s = 0.0
         self._last: UgvPlan | None = None
@@ -134,7 +136,7 @@ class FlockingController:
             return 0
         ratio = self.delay.estimate_s() / self.cfg.period_s
         m = 0 if ratio < _LEAD_TOLERANCE else math.floor(ratio) + 1
-        return int(np.clip(m, 0, MAX_SEQUENCE - self.cfg.horizon_steps))
+        return int(np.clip(m, 0, self.cfg.max_lead_steps))
 
     def plan_ugvs(self, now_s: float, status: UgvStatus | None = None) -> UgvPlan:
         """One control step at now_s for every UGV the status buffer holds (or `status` lists).
@@ -171,7 +173,7 @@ class FlockingController:
         def leader(t_rel: Array) -> tuple[Array, Array]:
             return self.leader.state(t_start + np.asarray(t_rel))
 
-        length = max(m + self.cfg.horizon_steps, self.cfg.sequence_length)
+        length = self.cfg.sequence_length
         if isinstance(self.planner, ApfPlanner):
             res = self.planner.plan(pos, vel, leader, steps=length - m)
             optimized = res.acc_ne_m_s2

@@ -88,7 +88,7 @@ class UavCommand:
     vel_ned_m_s: Array
     c_a: Array
     case: NDArray[np.int64]
-    avoiding: NDArray[np.int64]
+    avoided: NDArray[np.int64]
 
 
 def ned_velocity(state: Array) -> Array:
