@@ -95,7 +95,9 @@ class Progress:
         if sys.stderr.isatty():
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, unit="run", desc=desc, file=sys.stderr)
+            self.bar = tqdm(
+                total=total, unit="run", desc=desc, file=sys.stderr, postfix={"failed": 0}
+            )
 
     def update(self, rec: RunRecord) -> None:
         """Count one finished run."""

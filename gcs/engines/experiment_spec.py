@@ -33,6 +33,8 @@ class ExperimentSpec(BaseModel):
     - runs: seeds per configuration, derived from `seed` (default: the scenario's seed).
     - vary: dotted scenario key -> list of values, in axis order (the first varies slowest).
     - overrides: dotted scenario key -> value, applied to every run before the varied keys.
+      Keys may be quoted ("network.delay_s" = ...) or TOML dotted keys; a table value is
+      merged key by key, never replacing the scenario's whole table.
     - metrics: headline summary keys for the Markdown table and the plots (a key with
       sub-keys, e.g. coverage_fraction, stands for all of them); empty = the mission's defaults.
     """
@@ -47,6 +49,13 @@ class ExperimentSpec(BaseModel):
     vary: dict[str, list[Any]] = {}
     overrides: dict[str, Any] = {}
     metrics: list[str] = []
+
+    @field_validator("vary", "overrides", mode="before")
+    @classmethod
+    def _dotted(cls, value: Any) -> Any:
+        """TOML dotted keys (`flocking.optimizer = ...` unquoted) arrive as nested tables:
+        turn them back into dotted keys so both spellings mean the same."""
+        return _flatten_tables(value) if isinstance(value, Mapping) else value
 
     @field_validator("vary")
     @classmethod
@@ -88,6 +97,17 @@ class ExperimentSpec(BaseModel):
     def override_strings(self) -> list[str]:
         """`overrides` as `--set` strings."""
         return [f"{k}={toml_value(v)}" for k, v in self.overrides.items()]
+
+
+def _flatten_tables(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in table.items():
+        key = f"{prefix}.{k}" if prefix else str(k)
+        if isinstance(v, Mapping):
+            out.update(_flatten_tables(v, key))
+        else:
+            out[key] = v
+    return out
 
 
 def _check_key(key: str) -> None:

@@ -221,3 +221,26 @@ def test_search_definitions_cover_every_planner() -> None:
             "greedy",
             "random",
         }
+
+
+def test_toml_dotted_keys_quoted_or_not_mean_the_same(tmp_path: Path) -> None:
+    quoted = tmp_path / "quoted.toml"
+    quoted.write_text(
+        'name = "q"\nscenario = "heterogeneous"\n[vary]\n"network.delay_s" = [0.0, 1.0]\n'
+        '[overrides]\n"flocking.leader.speed_m_s" = 20.0\n',
+        encoding="utf-8",
+    )
+    bare = tmp_path / "bare.toml"
+    bare.write_text(
+        'name = "q"\nscenario = "heterogeneous"\n[vary]\nnetwork.delay_s = [0.0, 1.0]\n'
+        "[overrides]\nflocking.leader = { speed_m_s = 20.0 }\n",
+        encoding="utf-8",
+    )
+    a, b = load_experiment(quoted), load_experiment(bare)
+    assert a == b
+    assert a.override_strings() == ["flocking.leader.speed_m_s=20.0"]
+    # merged, not replaced: the leader keeps its start point and legs
+    task = plan_sweep(a).tasks[0]
+    assert task.scenario.flocking is not None
+    assert task.scenario.flocking.leader.speed_m_s == 20.0
+    assert task.scenario.flocking.leader.start_ned_m == (1020.0, 1020.0)
