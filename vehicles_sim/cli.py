@@ -54,6 +54,10 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> None:
         help="simulated seconds per wall second (default: the scenario's time_scale)",
     )  # fmt: skip
     parser.add_argument(
+        "--truth-log", default=None, metavar="PATH",
+        help="write ground truth (positions, targets, violations) as JSON lines, 1 Hz sim",
+    )  # fmt: skip
+    parser.add_argument(
         "--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
         help="override a scenario field (dotted key), repeatable",
     )  # fmt: skip
@@ -81,6 +85,12 @@ def run_sim(args: argparse.Namespace) -> int:
         stop.set()
 
     previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    truth = None
+    if getattr(args, "truth_log", None):
+        from vehicles_sim.truth_log import TruthLog
+
+        truth = TruthLog(runner, args.truth_log)
+        runner.step_hooks.append(truth)
     try:
         runner.start()
         host, port = runner.gcs
@@ -93,6 +103,8 @@ def run_sim(args: argparse.Namespace) -> int:
             pass
     finally:
         runner.stop()
+        if truth is not None:
+            truth.close()
         for s, handler in previous.items():
             signal.signal(s, handler)
     print(f"swarmgcs sim: stopped after {runner.t_s:.1f} s simulated", flush=True)

@@ -19,6 +19,7 @@ import selectors
 import socket
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -153,6 +154,7 @@ class SimRunner:
             self.close()
             raise
         self.search = SearchObserver.for_scenario(scenario, self) if scenario.world else None
+        self.step_hooks: list[Callable[[float], None]] = []  # called after every physics step
 
     # ---- construction ----------------------------------------------------------------------------
     def _build_fleets(self) -> None:
@@ -388,6 +390,8 @@ class SimRunner:
         self.stats.step_time_s += t1 - t0
         if self.search is not None:
             self.search.step(t)
+        for hook in self.step_hooks:
+            hook(t)
         for rt in self.kinds.values():
             self._telemetry(rt, t)
         self.delay.release(t)

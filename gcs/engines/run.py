@@ -92,8 +92,13 @@ async def run_mavlink(
     """Fleet process + control center + mission program; (summary, series, extra)."""
     async with GcsRuntime(scenario, RuntimeOptions(listen=("127.0.0.1", 0))) as rt:
         port = rt.cc.addresses[0][1]
+        truth_path = out_dir / "truth.jsonl"
         fleet = FleetProcess(
-            source, ("127.0.0.1", port), overrides=overrides, log_path=out_dir / "sim.log"
+            source,
+            ("127.0.0.1", port),
+            overrides=overrides,
+            log_path=out_dir / "sim.log",
+            extra_args=["--truth-log", str(truth_path)],
         ).start()
         try:
             want = scenario.vehicle_count
@@ -117,7 +122,19 @@ async def run_mavlink(
                 raise RuntimeError(f"mission {mission.record.state}: {mission.record.reason}")
             assert mission.program is not None
             summary, series = mission.program.results()
+            scoring: dict[str, Any] = {}
+            if scenario.mission == "search":
+                from gcs.engines.search_scoring import score_search
+
+                fleet.stop()  # flushes the truth log
+                summary, scoring = score_search(
+                    scenario,
+                    summary,
+                    mission.program.declared,
+                    truth_path,  # type: ignore[attr-defined]
+                )
             extra = {
+                "scoring": scoring,
                 "mavlink": {
                     "vehicles": len(rt.cc.store.records),
                     "link": dataclasses.asdict(rt.cc.peers[0].counters),
@@ -130,7 +147,7 @@ async def run_mavlink(
                         }
                         for e in list(rt.cc.store.events)[-200:]
                     ],
-                }
+                },
             }
             return summary, series, extra
         finally:
