@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import heapq
 import itertools
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,13 +24,15 @@ from numpy.typing import NDArray
 
 from gcs.config.network import LinkImpairment
 from gcs.config.scenario import Scenario
-from gcs.config.vehicles import ExplicitSpawn, GridSpawn, RandomSpawn, Spawn
+from gcs.config.vehicles import RandomSpawn
 from gcs.engines.results import write_results
 from gcs.swarm.delay_buffers import CentreBuffer, FleetInputBuffer, UgvCentre, UgvStatus
 from gcs.swarm.flocking_controller import MAX_SEQUENCE, FlockingController, UavStates
 from gcs.swarm.flocking_metrics import FlockingRecorder
 from vehicles_sim.autopilot import velocity_vector_control
 from vehicles_sim.dynamics import UavParams, step_uav, step_ugv
+from vehicles_sim.spawn import Spawn
+from vehicles_sim.spawn import initial_states as sim_initial_states
 
 Array = NDArray[np.float64]
 
@@ -70,63 +71,35 @@ class _Link:
         return t_s + self.imp.delay_s
 
 
-def _spawn_planar(spawn: Spawn, count: int, rng: np.random.Generator) -> tuple[Array, Array, Array]:
-    """Positions NED (count, 3), speeds (count,), headings (count,) rad from a spawn model."""
-    if isinstance(spawn, ExplicitSpawn):
-        pos = np.array([s.pos_ned_m for s in spawn.states], dtype=float).reshape(-1, 3)
-        speed = np.array([s.speed_m_s for s in spawn.states], dtype=float)
-        heading = np.radians([s.heading_deg for s in spawn.states])
-        return pos, speed, np.asarray(heading, dtype=float)
-    if isinstance(spawn, GridSpawn):
-        side = max(1, math.ceil(math.sqrt(count)))
-        k = np.arange(count)
-        offs = np.stack([k // side, k % side], axis=-1) - (side - 1) / 2.0
-        ne = np.asarray(spawn.center_ned_m) + spawn.spacing_m * offs
-        pos = np.column_stack([ne, np.full(count, -spawn.altitude_m)])
-        speed = np.full(count, spawn.speed_m_s)
-        heading = np.full(count, math.radians(spawn.heading_deg))
-        return pos, speed, heading
-    assert isinstance(spawn, RandomSpawn)
-    centre = np.asarray(spawn.center_ned_m, dtype=float)
-    points: list[Array] = []
-    tries = 0
-    while len(points) < count:
-        tries += 1
-        if tries > 10000 * max(count, 1):
-            raise ValueError(
-                f"spawn: cannot place {count} vehicles {spawn.min_separation_m} m apart in a "
-                f"disc of radius {spawn.radius_m} m"
-            )
-        r = spawn.radius_m * math.sqrt(rng.random())
-        a = 2.0 * math.pi * rng.random()
-        p = centre + r * np.array([math.cos(a), math.sin(a)])
-        if all(np.linalg.norm(p - q) >= spawn.min_separation_m for q in points):
-            points.append(p)
-    ne = np.array(points).reshape(-1, 2)
-    pos = np.column_stack([ne, np.full(count, -spawn.altitude_m)])
-    speed = rng.uniform(spawn.speed_min_m_s, max(spawn.speed_min_m_s, spawn.speed_max_m_s), count)
-    heading = rng.uniform(-math.pi, math.pi, count)
-    return pos, speed, heading
+def spawn_seed(spawn_seed_value: int, run_seed: int) -> int:
+    """The seed a random spawn is drawn with in a run: (spawn.seed, run seed) mixed.
+
+    So Monte Carlo run seeds vary the start as well as the run's other streams. The simulator
+    draws the same spawn when it applies this mix (vehicles_sim.spawn samples the layout).
+    """
+    ss = np.random.SeedSequence([int(spawn_seed_value) % 2**32, int(run_seed) % 2**32])
+    return int(ss.generate_state(1)[0] & 0x7FFFFFFF)
+
+
+def _seeded(spawn: Spawn, run_seed: int) -> Spawn:
+    if isinstance(spawn, RandomSpawn):
+        return spawn.model_copy(update={"seed": spawn_seed(spawn.seed, run_seed)})
+    return spawn
 
 
 def initial_states(scenario: Scenario, seed: int) -> tuple[Array, Array, Array]:
     """UGV positions (N, 2), velocities (N, 2) and UAV states (M, 6) for a run.
 
-    Random spawns draw from (spawn.seed, run seed), so Monte Carlo seeds vary the start too.
+    Drawn by the simulator's own spawn sampler; random spawns use `spawn_seed(spawn.seed,
+    seed)`. UAV speeds are kept inside the airframe's [v_min, v_max].
     """
-    ugv_rng = np.random.default_rng([getattr(scenario.ugv.spawn, "seed", 0), seed, 1])
-    uav_rng = np.random.default_rng([getattr(scenario.uav.spawn, "seed", 0), seed, 2])
-    p, s, h = _spawn_planar(scenario.ugv.spawn, scenario.ugv.count, ugv_rng)
-    ugv_pos = p[:, :2].copy()
-    ugv_vel = np.column_stack([s * np.cos(h), s * np.sin(h)])
-    p, s, h = _spawn_planar(scenario.uav.spawn, scenario.uav.count, uav_rng)
+    ugv = sim_initial_states(_seeded(scenario.ugv.spawn, seed), scenario.ugv.count)
+    uav = sim_initial_states(_seeded(scenario.uav.spawn, seed), scenario.uav.count)
     af = scenario.uav.airframe
-    gam = np.zeros(scenario.uav.count)
-    if isinstance(scenario.uav.spawn, ExplicitSpawn):
-        gam = np.radians([st.flight_path_deg for st in scenario.uav.spawn.states])
-    speed = np.clip(s, af.v_min_m_s, af.v_max_m_s)
-    uav = np.column_stack([speed, gam, h, p]) if scenario.uav.count else np.zeros((0, 6))
-    return ugv_pos, ugv_vel, uav
+    uav_state = uav.uav_state() if scenario.uav.count else np.zeros((0, 6))
+    if len(uav_state):
+        uav_state[:, 0] = np.clip(uav_state[:, 0], af.v_min_m_s, af.v_max_m_s)
+    return ugv.pos_ned_m[:, :2].copy(), ugv.velocity_ne_m_s(), uav_state
 
 
 def run_direct_flocking(
