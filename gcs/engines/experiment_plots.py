@@ -122,11 +122,21 @@ def write_comparison_plot(
         handles = [
             plt.Rectangle((0, 0), 1, 1, color=cmap(i % 10), alpha=0.55) for i in range(len(legend))
         ]
-        fig.legend(handles, legend, loc="upper right", fontsize=8, frameon=False)
+        fig.legend(
+            handles,
+            legend,
+            loc="upper center",
+            bbox_to_anchor=(0.5, 1.0 - 0.3 / fig.get_figheight()),
+            ncol=len(legend),
+            fontsize=8,
+            frameon=False,
+        )
     fig.suptitle(
         f"{plan.spec.name}: mean ± 95% CI over {plan.spec.runs} seed(s), dots = runs", fontsize=10
     )
-    fig.tight_layout()
+    header_in = 0.45 if legend else 0.3  # suptitle, then the legend in one row
+    top = 1.0 - header_in / fig.get_figheight()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, top))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

@@ -156,3 +156,25 @@ def test_describe_error_is_one_line() -> None:
         text = describe_error(exc)
     assert "\n" not in text
     assert text.startswith("RuntimeError: first line second line (at test_experiment_tables.py:")
+
+
+def test_two_axes_plot_groups_by_the_first_key(tmp_path: Path) -> None:
+    spec = resolve_spec(
+        "heterogeneous",
+        runs=4,
+        vary=["network.delay_s=0.0,1.0,2.0,3.0", "flocking.delay_compensation=true,false"],
+    )
+    plan = plan_sweep(spec)
+    records = []
+    for t in plan.tasks:
+        delay, comp = plan.configurations[t.config_index].values
+        err = 2.0 + (0.5 if comp[1] else 3.0) * delay[1] + 0.3 * t.run_index
+        conv = None if (not comp[1] and delay[1] >= 2.0) else 10.0 + t.run_index
+        metrics = {"leader_following_error_m": err, "convergence_time_s": conv}
+        records.append(RunRecord(t.config_index, t.run_index, t.seed, metrics))
+    ok = _ok_rows(plan, records)
+    summaries = summarize_sweep(ok, [4] * len(plan.configurations))
+    path = write_comparison_plot(tmp_path / "grouped.png", plan, summaries, ok)
+    assert path is not None and path.read_bytes()[:4] == b"\x89PNG"
+    md = markdown_summary(plan, summaries, records)
+    assert "| delay_s=3.0 delay_compensation=false | 4/4 | not reached (0/4) |" in md
