@@ -41,14 +41,19 @@ class PriorBlob(StrictModel):
 
 
 class DeConfig(StrictModel):
-    """Differential evolution budget and strategy (rand/1/bin is the chapter's classic DE)."""
+    """Differential evolution budget and strategy (rand/1/bin is the classic DE).
+
+    Defaults chosen by measurement (bench/search.py): with per-UAV block selection and the
+    planner's seeds, best/1/bin with dither at 24 x 12 comes within a few percent of a
+    48 x 150 reference on recorded decisions, at a fraction of the cost.
+    """
 
     population: int = Field(24, ge=4)
-    generations: int = Field(30, ge=1)
+    generations: int = Field(12, ge=1)
     f: float = Field(0.6, gt=0.0, le=2.0)
     f_dither: float = Field(0.2, ge=0.0, le=1.0)
     cr: float = Field(0.9, ge=0.0, le=1.0)
-    strategy: Literal["rand1bin", "best1bin", "current_to_best1bin"] = "current_to_best1bin"
+    strategy: Literal["rand1bin", "best1bin", "current_to_best1bin"] = "best1bin"
 
 
 class HormoneConfig(StrictModel):

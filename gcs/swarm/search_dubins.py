@@ -68,9 +68,15 @@ class DubinsPath:
         return np.asarray(pts), np.asarray(hdg)
 
     def end_pose(self) -> tuple[float, float, float]:
-        """Where the path ends (north, east, heading)."""
-        pts, hdg = self.sample(max(self.length_m, 1.0))
-        return (float(pts[-1, 0]), float(pts[-1, 1]), float(hdg[-1]))
+        """Where the path ends (north, east, heading), in closed form."""
+        n, e, psi = self.start
+        for length, dpsi in self.segment_turns():
+            half = 0.5 * dpsi
+            chord = length * (math.sin(half) / half if abs(half) > 1e-12 else 1.0)
+            n += chord * math.cos(psi + half)
+            e += chord * math.sin(psi + half)
+            psi += dpsi
+        return (n, e, psi)
 
 
 def _words(alpha: float, beta: float, d: float) -> dict[str, tuple[float, float, float]]:

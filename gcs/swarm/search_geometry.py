@@ -139,10 +139,13 @@ class PaddedGrid:
         return self.rows * self.cols
 
     def index(self, ci: IntArray, cj: IntArray, reach: int) -> IntArray:
-        """Flat padded index of cells (ci, cj), clamped so that +-reach stays in the grid."""
-        lo = -self.pad + reach
-        i = np.clip(ci, lo, self.area.cells_x + self.pad - 1 - reach) + self.pad
-        j = np.clip(cj, lo, self.area.cells_y + self.pad - 1 - reach) + self.pad
+        """Flat padded index of (ci, cj) clamped to [-(reach + 1), cells + reach].
+
+        A clamped point and every offset of at most `reach` from it stay outside the area
+        (so they gather zeros) and inside the grid, provided pad >= 2 reach + 1.
+        """
+        i = np.minimum(np.maximum(ci, -reach - 1), self.area.cells_x + reach) + self.pad
+        j = np.minimum(np.maximum(cj, -reach - 1), self.area.cells_y + reach) + self.pad
         return i * self.cols + j
 
     def embed(self, values: Array, fill: str = "zero") -> Array:
@@ -178,15 +181,16 @@ class SwathStencil:
         moves = []
         for di in (-1, 0, 1):
             for dj in (-1, 0, 1):
+                # cells the disc gains by moving (di, dj), relative to the new vertex
                 moved = {(a + di, b + dj) for a, b in base}
-                new = sorted(moved - base)
-                moves.append(new if new else [(di, dj)])
+                new = sorted((a - di, b - dj) for a, b in moved - base)
+                moves.append(new if new else [(0, 0)])
         width = max(len(m) for m in moves)
         delta = np.zeros((9, width, 2), dtype=np.int64)
         for k, m in enumerate(moves):
             arr = np.asarray(m, dtype=np.int64)
             delta[k] = arr[np.arange(width) % len(arr)]
-        reach = int(np.abs(full).max()) + 1
+        reach = int(max(np.abs(full).max(), np.abs(delta).max()))
         return cls(full=full, delta=delta, reach=reach)
 
     def flat_offsets(self, cols: int) -> tuple[IntArray, IntArray]:
@@ -200,7 +204,7 @@ class SwathStencil:
         self, samples_ne_m: Array, area: AreaConfig
     ) -> tuple[IntArray, NDArray[np.bool_]]:
         """Flat cells of the footprints along paths (..., M, 2) and which are in the area."""
-        grid = PaddedGrid(area, self.reach + 1)
+        grid = PaddedGrid(area, 2 * self.reach + 1)
         flat_full, flat_delta = self.flat_offsets(grid.cols)
         ci, cj = vertex_index(samples_ne_m, area.cell_size_m)
         entries = swath_entries(grid.index(ci, cj, self.reach), ci, cj, flat_full, flat_delta)

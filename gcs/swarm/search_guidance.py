@@ -14,7 +14,9 @@ away, so each UAV gets one of three roles every decision (search.completion = "s
   other UAVs or detours already covered. The DE objective gets the route's next p points as a
   soft reference (w_track), the seed that follows it exactly, and keeps its own rewards, so
   it can still bend for a probable target near the lane.
-- free: the UAV's strip is done: value-to-go over every uncovered cell no route will cover.
+- free: the UAV's strip is done. If another UAV still has more than steal_min_m of undone
+  route, the free UAV takes the far half of it (joined by a Dubins path) and sweeps again;
+  otherwise it scores value-to-go over every uncovered cell no route will cover.
 Cells the remaining routes will cover are "planned": they carry no coverage reward now (the
 controller zeroes it), so a sweeping UAV is not tempted to shift its lane by a cell toward the
 next lane (which would leave a sliver behind it), while orphans (zone shadows, missed edges)
@@ -38,6 +40,7 @@ from gcs.swarm.search_map import SearchMap
 from gcs.swarm.search_sweep import (
     Route,
     join_route,
+    last_undone,
     next_undone,
     route_footprints,
     strip_route,
@@ -48,6 +51,7 @@ from gcs.swarm.search_value import BlockGrid, assign_target_claims
 Array = NDArray[np.float64]
 
 _STICKY_BONUS = 0.05
+_STEAL_MIN_M = 20000.0
 
 
 @dataclass
@@ -132,6 +136,30 @@ class SearchGuidance:
                 s = 0.0
         u.cursor_m = s
         return tracking_seed(u.route, s, pos, pose[2], step_m, self.cfg.horizon_points, dpsi_max)
+
+    def _steal(self, thief: int, pose: tuple[float, float, float], done: NDArray[np.bool_]) -> bool:
+        """Give the free UAV `thief` the far half of the longest undone route, if worth it."""
+        best, best_rem = None, _STEAL_MIN_M
+        for j, v in enumerate(self.uavs):
+            if j == thief or v.route is None or v.route_s is None or v.route_cells is None:
+                continue
+            last = last_undone(v.route_s, v.route_cells, done)
+            if last is None:
+                continue
+            rem = last - v.cursor_m
+            if rem > best_rem:
+                best, best_rem = j, rem
+        if best is None:
+            return False
+        donor = self.uavs[best]
+        assert donor.route is not None
+        split = donor.cursor_m + 0.5 * best_rem
+        tail = donor.route.tail(split)
+        cursor = donor.cursor_m
+        self._set_route(donor, donor.route.head(split))
+        donor.cursor_m = cursor
+        self._set_route(self.uavs[thief], join_route(pose, tail, self.turn_radius_m))
+        return True
 
     # -- pursuit --------------------------------------------------------------------------
     def _assign(self, smap: SearchMap, pos: Array, dt_s: float) -> None:

@@ -41,7 +41,6 @@ from gcs.swarm.search_geometry import (
     SwathStencil,
     arc_track,
     escape_circles,
-    swath_entries,
     vertex_index,
 )
 
@@ -114,10 +113,16 @@ class Evaluation:
     cost: Array
     terminal: Array
     tracking: Array
+    j_uav: Array
+    violations_uav: Array
 
     def penalized_cost(self) -> Array:
         """What the optimizers minimize: -J, plus a large penalty per violation."""
         return -self.j + VIOLATION_PENALTY * self.violations
+
+    def penalized_cost_uav(self) -> Array:
+        """The same split per UAV, (B, N): rows sum to penalized_cost()."""
+        return -self.j_uav + VIOLATION_PENALTY * self.violations_uav
 
 
 class UnionScratch:
@@ -151,8 +156,8 @@ def union_sum(
 
 
 @dataclass(frozen=True)
-class _Padded:
-    """The problem's layers on the padded grid, built once per decision."""
+class _Context:
+    """Everything per decision that evaluate() needs, precomputed once (flat, padded arrays)."""
 
     grid: PaddedGrid
     value: Array
@@ -160,29 +165,76 @@ class _Padded:
     terminal: Array
     flat_full: NDArray[np.int64]
     flat_delta: NDArray[np.int64]
-    reach: int
+    lo: int
+    hi_i: int
+    hi_j: int
     overlap: bool
+    blocked: NDArray[np.bool_]
+    r_origin: tuple[float, float]
+    r_inv: float
+    r_rows: int
+    r_cols: int
+    circ_a: Array
+    circ_b: Array
+    pair_i: NDArray[np.int64]
+    pair_j: NDArray[np.int64]
+    h_now: Array
+    term_offset: NDArray[np.int64]
 
 
-def _padded(problem: SearchProblem) -> _Padded:
-    cached = problem.__dict__.get("_padded_cache")
+def _context(problem: SearchProblem) -> _Context:
+    cached = problem.__dict__.get("_ctx_cache")
     if cached is not None:
         return cached
-    pad = problem.swath.reach + 2
+    reach = problem.swath.reach
+    pad = 2 * reach + 1
     grid = PaddedGrid(problem.area, pad)
     flat_full, flat_delta = problem.swath.flat_offsets(grid.cols)
-    out = _Padded(
+    # the raster with a blocked one-cell border, so clamped indices land on "forbidden"
+    blocked = np.pad(problem.raster.blocked, 1, constant_values=True)
+    origin = problem.raster.origin_ne_m
+    res = problem.raster.res_m
+    theta = 2.0 * np.pi * np.arange(1, 13) / 12.0
+    fwd = problem.turn_radius_m * np.sin(theta)
+    side = problem.turn_radius_m * (1.0 - np.cos(theta))
+    ii, jj = np.triu_indices(problem.n_uav, 1)
+    hormone = grid.embed(problem.hormone)
+    now = problem.pos_ne_m
+    vi, vj = vertex_index(now, problem.area.cell_size_m)
+    now_idx = grid.index(vi, vj, reach)
+    out = _Context(
         grid=grid,
         value=grid.embed(problem.cell_value),
-        hormone=grid.embed(problem.hormone),
-        terminal=grid.embed(problem.terminal, fill="edge"),
+        hormone=hormone,
+        terminal=grid.embed(problem.terminal, fill="edge").reshape(-1),
         flat_full=flat_full,
         flat_delta=flat_delta,
-        reach=problem.swath.reach,
+        lo=-reach - 1,
+        hi_i=problem.area.cells_x + reach,
+        hi_j=problem.area.cells_y + reach,
         overlap=uavs_may_overlap(problem),
+        blocked=blocked.reshape(-1),
+        r_origin=(origin[0] - res, origin[1] - res),
+        r_inv=1.0 / res,
+        r_rows=blocked.shape[0],
+        r_cols=blocked.shape[1],
+        circ_a=np.concatenate([fwd, fwd]),
+        circ_b=np.concatenate([side, -side]),
+        pair_i=ii,
+        pair_j=jj,
+        h_now=hormone[now_idx],
+        term_offset=np.arange(problem.n_uav, dtype=np.int64) * grid.size,
     )
-    problem.__dict__["_padded_cache"] = out
+    problem.__dict__["_ctx_cache"] = out
     return out
+
+
+def _raster_hits(ctx: _Context, north: Array, east: Array) -> NDArray[np.bool_]:
+    r = np.floor((north - ctx.r_origin[0]) * ctx.r_inv).astype(np.int64)
+    c = np.floor((east - ctx.r_origin[1]) * ctx.r_inv).astype(np.int64)
+    r = np.minimum(np.maximum(r, 0), ctx.r_rows - 1)
+    c = np.minimum(np.maximum(c, 0), ctx.r_cols - 1)
+    return ctx.blocked[r * ctx.r_cols + c]
 
 
 def candidate_tracks(problem: SearchProblem, u: Array) -> ArcTrack:
@@ -224,56 +276,92 @@ def uavs_may_overlap(problem: SearchProblem) -> bool:
 
 
 def evaluate(problem: SearchProblem, u: Array, scratch: UnionScratch | None = None) -> Evaluation:
-    """J and violations for candidates u (B, N*p)."""
+    """J and violations for candidates u (B, N*p) (the hot path of every planner)."""
     u = np.atleast_2d(np.asarray(u, dtype=float))
     b = u.shape[0]
     n, p = problem.n_uav, problem.horizon
     s = problem.samples_per_step
     w = problem.weights
-    pad = _padded(problem)
-    tracks = candidate_tracks(problem, u)
-    cs = problem.area.cell_size_m
-    ci, cj = vertex_index(tracks.samples_ne_m, cs)
-    base = pad.grid.index(ci, cj, pad.reach)  # (B, N, p*S)
+    ctx = _context(problem)
+    # the candidates' arcs, split into s sub-arcs per step (search_geometry.arc_track, inlined:
+    # headings as unit complex numbers, so one exp per step replaces a cos and sin per sample)
+    dpsi = u.reshape(b, n, p) * problem.dpsi_max_rad[:, None]
+    sub = dpsi * (1.0 / s)
+    rot = np.exp(1j * sub)  # (B, N, p): rotation per sub-arc
+    chord = (problem.step_m / s)[:, None] * np.sinc(sub * (0.5 / np.pi))
+    half = np.exp(0.5j * sub) * chord  # mid-heading rotation times chord length
+    if s > 1:
+        rot = np.repeat(rot, s, axis=2)
+        half = np.repeat(half, s, axis=2)
+    head = np.exp(1j * problem.heading_rad)[:, None] * np.cumprod(rot, axis=2)  # end headings
+    step_c = head * (half / rot)  # chord * e^(i mid heading) of each sub-arc
+    z = (problem.pos_ne_m[:, 0] + 1j * problem.pos_ne_m[:, 1])[:, None] + np.cumsum(step_c, 2)
+    sn, se = z.real, z.imag
+    h_end = problem.heading_rad[:, None] + np.cumsum(np.repeat(sub, s, axis=2), axis=2)
+    # footprint cells: vertex of each sample, full disc at the first, deltas after
+    inv = 1.0 / problem.area.cell_size_m
+    vi = np.floor(sn * inv + 0.5).astype(np.int64)
+    vj = np.floor(se * inv + 0.5).astype(np.int64)
+    cols = ctx.grid.cols
+    base = (np.minimum(np.maximum(vi, ctx.lo), ctx.hi_i) + ctx.grid.pad) * cols + (
+        np.minimum(np.maximum(vj, ctx.lo), ctx.hi_j) + ctx.grid.pad
+    )
+    move = 3 * np.sign(np.diff(vi, axis=2)) + np.sign(np.diff(vj, axis=2)) + 4
+    first = base[:, :, :1, None] + ctx.flat_full
+    rest = base[:, :, 1:, None] + ctx.flat_delta[move]
     # JT + JF + coverage over the union of every footprint of the candidate (erratum
     # 6.43/6.44). Within one UAV's track the swath stencil lists each cell once; across UAVs a
-    # cell is counted once by the owner table whenever two UAVs could meet.
-    entries = swath_entries(base, ci, cj, pad.flat_full, pad.flat_delta).reshape(b, -1)
-    vals = pad.value[entries]
-    reward = union_sum(entries, vals, pad.grid.size, scratch) if pad.overlap else vals.sum(1)
-    # JC1: hormone along the whole track (erratum 6.45: sum, not a telescoping difference)
-    h_pts = pad.hormone[base[:, :, s - 1 :: s]]
-    now = problem.pos_ne_m
-    now_idx = pad.grid.index(
-        np.floor(now[:, 0] / cs).astype(np.int64), np.floor(now[:, 1] / cs).astype(np.int64), 0
-    )
-    jc1 = (pad.hormone[now_idx][None, :, None] - h_pts).sum(axis=(1, 2))
-    # JC2: penalize close, same-heading pairs of distinct UAVs (erratum 6.47)
-    if n > 1:
-        ii, jj = np.triu_indices(n, 1)
-        pts = tracks.points_ne_m
-        d = np.linalg.norm(pts[:, ii] - pts[:, jj], axis=-1)
-        theta = tracks.headings_rad[:, ii] - tracks.headings_rad[:, jj]
-        f_o = np.exp(-w.r0 * d / w.footprint_diameter_m) * 0.5 * (1.0 + np.cos(theta))
-        jc2 = -f_o.sum(axis=(1, 2))
+    # cell is counted once by the owner table whenever two UAVs could meet, and the cells two
+    # UAVs share are charged to them equally in the per-UAV split.
+    own = ctx.value[first].sum(axis=(2, 3)) + ctx.value[rest].sum(axis=(2, 3))  # (B, N)
+    if ctx.overlap:
+        entries = np.concatenate([first.reshape(b, -1), rest.reshape(b, -1)], axis=1)
+        reward = union_sum(entries, ctx.value[entries], ctx.grid.size, scratch)
+        own = own - ((own.sum(axis=1) - reward) / n)[:, None]
     else:
-        jc2 = np.zeros(b)
+        reward = own.sum(axis=1)
+    pts_n = sn[:, :, s - 1 :: s]
+    pts_e = se[:, :, s - 1 :: s]
+    psi_pts = h_end[:, :, s - 1 :: s]
+    # JC1: hormone along the whole track (erratum 6.45: sum, not a telescoping difference)
+    jc1_u = (ctx.h_now[None, :, None] - ctx.hormone[base[:, :, s - 1 :: s]]).sum(axis=2)
+    # JC2: penalize close, same-heading pairs of distinct UAVs (erratum 6.47), half to each
+    jc2_u = np.zeros((b, n))
+    if n > 1:
+        ii, jj = ctx.pair_i, ctx.pair_j
+        d = np.hypot(pts_n[:, ii] - pts_n[:, jj], pts_e[:, ii] - pts_e[:, jj])
+        theta = psi_pts[:, ii] - psi_pts[:, jj]
+        f_o = np.exp(d * (-w.r0 / w.footprint_diameter_m)) * (0.5 + 0.5 * np.cos(theta))
+        pair = f_o.sum(axis=2)
+        for k in range(len(ii)):
+            jc2_u[:, ii[k]] -= 0.5 * pair[:, k]
+            jc2_u[:, jj[k]] -= 0.5 * pair[:, k]
     # C: flight time (6.49, constant at fixed speed) plus the turn cost that makes it useful
-    turn = np.abs(u.reshape(b, n, p)) * problem.dpsi_max_rad[None, :, None]
-    flight_s = float(np.sum(problem.step_m / problem.speed_m_s)) * p
-    cost = flight_s + w.turn_cost_s_per_rad * turn.sum(axis=(1, 2))
+    cost_u = (problem.step_m / problem.speed_m_s * p)[None, :] + w.turn_cost_s_per_rad * np.abs(
+        dpsi
+    ).sum(axis=2)
     # terminal value at each UAV's end cell (the border repeats the edge values)
-    end = base[:, :, -1]
-    terminal = pad.terminal[np.arange(n)[None, :], end].sum(axis=1)
+    term_u = ctx.terminal[ctx.term_offset[None, :] + base[:, :, -1]]
     # coverage completion: squared distance to the sweep reference, in steps^2
     if problem.ref_ne_m is not None and problem.ref_weight is not None and w.w_track > 0.0:
-        err = np.sum((tracks.points_ne_m - problem.ref_ne_m[None]) ** 2, axis=-1)
-        err = err / problem.step_m[None, :, None] ** 2
-        tracking = -(err.sum(axis=2) * problem.ref_weight[None, :]).sum(axis=1)
+        err = (pts_n - problem.ref_ne_m[None, :, :, 0]) ** 2
+        err += (pts_e - problem.ref_ne_m[None, :, :, 1]) ** 2
+        track_u = -err.sum(axis=2) * (problem.ref_weight / problem.step_m**2)[None, :]
     else:
-        tracking = np.zeros(b)
-    viol = violations(problem, tracks)
-    j = reward + w.w3 * (jc1 + w.alpha_c * jc2) - w.w4 * cost + terminal + w.w_track * tracking
+        track_u = np.zeros((b, n))
+    # constraints: forbidden samples; a final pose whose two loiter circles are both blocked
+    count = _raster_hits(ctx, sn, se).sum(axis=2)
+    c, si = head[:, :, -1, None].real, head[:, :, -1, None].imag
+    cn = sn[:, :, -1, None] + ctx.circ_a * c - ctx.circ_b * si
+    ce = se[:, :, -1, None] + ctx.circ_a * si + ctx.circ_b * c
+    circ = _raster_hits(ctx, cn, ce)
+    half_c = len(ctx.circ_a) // 2
+    trapped = circ[:, :, :half_c].any(axis=2) & circ[:, :, half_c:].any(axis=2)
+    viol_u = (count + trapped).astype(float)
+    j_u = own + w.w3 * (jc1_u + w.alpha_c * jc2_u) - w.w4 * cost_u + term_u + w.w_track * track_u
+    jc1, jc2, cost = jc1_u.sum(axis=1), jc2_u.sum(axis=1), cost_u.sum(axis=1)
+    terminal, tracking, viol = term_u.sum(axis=1), track_u.sum(axis=1), viol_u.sum(axis=1)
+    j = j_u.sum(axis=1)
     return Evaluation(
         j=j,
         violations=viol,
@@ -283,7 +371,21 @@ def evaluate(problem: SearchProblem, u: Array, scratch: UnionScratch | None = No
         cost=cost,
         terminal=terminal,
         tracking=tracking,
+        j_uav=j_u,
+        violations_uav=viol_u,
     )
+
+
+def penalized_per_uav(
+    problem: SearchProblem, scratch: UnionScratch | None = None
+) -> Callable[[Array], Array]:
+    """The block-DE objective: u (B, N*p) -> per-UAV -J + penalty * violations, (B, N)."""
+    table = scratch or UnionScratch()
+
+    def fn(u: Array) -> Array:
+        return evaluate(problem, u, table).penalized_cost_uav()
+
+    return fn
 
 
 def penalized(

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gcs.config.search import DeConfig
-from gcs.swarm.de import minimize_de_cfg
+from gcs.swarm.de import minimize_de_blocks
 from gcs.swarm.search_objective import (
     Evaluation,
     SearchProblem,
@@ -25,6 +25,7 @@ from gcs.swarm.search_objective import (
     candidate_tracks,
     evaluate,
     penalized,
+    penalized_per_uav,
     violations,
 )
 
@@ -120,7 +121,12 @@ def single_uav(problem: SearchProblem, i: int) -> SearchProblem:
 
 
 class DeRhcPlanner:
-    """The chapter's planner: DE over all UAVs' next p track points, maximizing J."""
+    """The chapter's planner: DE over all UAVs' next p track points, maximizing J.
+
+    The DE is minimize_de_blocks: one population of joint vectors, selection per UAV block
+    (J is a sum of per-UAV terms plus weak pair terms), so N cooperating 5-variable DEs share
+    each batched evaluation; in 20 variables a joint-selection DE needs many times the budget.
+    """
 
     def __init__(self, cfg: DeConfig, rng: np.random.Generator) -> None:
         self.cfg = cfg
@@ -152,22 +158,41 @@ class DeRhcPlanner:
             good.append(warm)
         seeds = [*good, np.zeros((n, p)), np.full((n, p), 1.0), np.full((n, p), -1.0)]
         init = np.stack([s_.reshape(-1) for s_ in seeds])
-        res = minimize_de_cfg(fn, -np.ones(n * p), np.ones(n * p), self.cfg, self.rng, init=init)
+        per_uav = penalized_per_uav(problem, self._scratch)
+        res = minimize_de_blocks(
+            per_uav,
+            -np.ones(n * p),
+            np.ones(n * p),
+            n,
+            self.rng,
+            population=self.cfg.population,
+            generations=self.cfg.generations,
+            f=self.cfg.f,
+            f_dither=self.cfg.f_dither,
+            cr=self.cfg.cr,
+            strategy=self.cfg.strategy,
+            init=init,
+        )
         u = res.x.reshape(n, p)
-        best = float(res.f)
         nfev = res.nfev
-        for i in range(n):
-            trial = np.repeat(u[None], len(good), axis=0)
-            for k, g in enumerate(good):
-                trial[k, i] = g[i]
-            if len(good) == 0:
-                break
-            f = fn(trial.reshape(len(good), -1))
-            nfev += len(good)
-            k = int(np.argmin(f))
-            if f[k] < best:
-                best = float(f[k])
-                u = trial[k]
+        if good:
+            # one batch: each UAV's row swapped for each seed row, scored per UAV in context
+            trial = np.repeat(u[None], n * len(good), axis=0)
+            for i in range(n):
+                for k, g in enumerate(good):
+                    trial[i * len(good) + k, i] = g[i]
+            f = per_uav(trial.reshape(len(trial), -1))
+            f_now = per_uav(u.reshape(1, -1))[0]
+            nfev += len(trial) + 1
+            pick = u.copy()
+            for i in range(n):
+                rows = f[i * len(good) : (i + 1) * len(good), i]
+                k = int(np.argmin(rows))
+                if rows[k] < f_now[i]:
+                    pick[i] = good[k][i]
+            if fn(pick.reshape(1, -1))[0] < fn(u.reshape(1, -1))[0]:
+                u = pick
+            nfev += 2
         ev = evaluate(problem, u.reshape(1, -1), self._scratch)
         if ev.violations[0] > 0:
             u = safe_fallback(problem, u)

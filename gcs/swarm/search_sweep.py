@@ -64,6 +64,11 @@ class Route:
         k = int(np.clip(np.searchsorted(self.s_m, s_from), 0, len(self.s_m) - 1))
         return Route(self.points_ne_m[k:], self.headings_rad[k:], self.s_m[k:] - self.s_m[k])
 
+    def head(self, s_to: float) -> Route:
+        """The route up to arc length s_to."""
+        k = int(np.clip(np.searchsorted(self.s_m, s_to, side="right"), 2, len(self.s_m)))
+        return Route(self.points_ne_m[:k], self.headings_rad[:k], self.s_m[:k])
+
     def reversed(self) -> Route:
         """The same path flown the other way."""
         return concat_route([(self.points_ne_m[::-1], self.headings_rad[::-1] + math.pi)])
@@ -137,34 +142,38 @@ def lawnmower_route(
 ) -> Route:
     """The shortest candidate sweep over the lanes from the UAV's pose, Dubins-joined.
 
-    Tries both lane orders, started from either side of the strip and either end of a lane.
+    Tries both lane orders, started from either side of the strip and either end of a lane;
+    lengths are compared in closed form and only the winner is sampled.
     """
-    best: Route | None = None
     k = len(lanes_e_m)
+    best: tuple[float, list[tuple[float, float, float, float]]] | None = None
     for order in _lane_orders(k):
         for reverse in (False, True):
             seq = [k - 1 - o for o in order] if reverse else order
             for north_first in (False, True):
-                parts: list[tuple[Array, Array]] = []
+                legs = []
                 pose = start_pose
                 going_north = north_first
+                total = 0.0
                 for lane in seq:
                     e = float(lanes_e_m[lane])
                     a, b = (n_lo_m, n_hi_m) if going_north else (n_hi_m, n_lo_m)
                     psi = 0.0 if going_north else math.pi
-                    link = dubins_path(pose, (a, e, psi), turn_radius_m)
-                    parts.append(link.sample(ROUTE_SPACING_M))
-                    n = max(2, math.ceil(abs(b - a) / ROUTE_SPACING_M) + 1)
-                    parts.append(
-                        (np.stack([np.linspace(a, b, n), np.full(n, e)], -1), np.full(n, psi))
-                    )
+                    total += dubins_path(pose, (a, e, psi), turn_radius_m).length_m + abs(b - a)
+                    legs.append((a, b, e, psi))
                     pose = (b, e, psi)
                     going_north = not going_north
-                route = concat_route(parts)
-                if best is None or route.length_m < best.length_m:
-                    best = route
+                if best is None or total < best[0]:
+                    best = (total, legs)
     assert best is not None
-    return best
+    parts: list[tuple[Array, Array]] = []
+    pose = start_pose
+    for a, b, e, psi in best[1]:
+        parts.append(dubins_path(pose, (a, e, psi), turn_radius_m).sample(ROUTE_SPACING_M))
+        n = max(2, math.ceil(abs(b - a) / ROUTE_SPACING_M) + 1)
+        parts.append((np.stack([np.linspace(a, b, n), np.full(n, e)], -1), np.full(n, psi)))
+        pose = (b, e, psi)
+    return concat_route(parts)
 
 
 def strip_route(
@@ -196,6 +205,13 @@ def route_footprints(route: Route, area: AreaConfig, radius_m: float) -> tuple[A
     cj = vj[:, None] + sten[:, 1]
     ok = (ci >= 0) & (ci < area.cells_x) & (cj >= 0) & (cj < area.cells_y)
     return s, np.where(ok, ci * area.cells_y + cj, -1)
+
+
+def last_undone(s_samples: Array, cells: Array, done_cells: NDArray[np.bool_]) -> float | None:
+    """Arc length of the last route sample that still sees an undone cell (None: all done)."""
+    padded = np.concatenate([done_cells, [True]])
+    idx = np.flatnonzero(~np.all(padded[cells], axis=1))
+    return float(s_samples[idx[-1]]) if len(idx) else None
 
 
 def next_undone(
