@@ -140,6 +140,7 @@ class VehicleEndpoint:
         self.netem_down = netem_down
         self.counters = EndpointCounters()
         self.key = runner.signing_key
+        self.radio_off = False  # fault injection (vehicles_sim.faults)
         self.tx = new_codec(self.sysid, AUTOPILOT_COMPONENT)
         if self.key is not None:
             enable_signing(self.tx, self.key, link_id=slot.link & 0xFF)
@@ -230,6 +231,8 @@ class VehicleEndpoint:
 
     def send(self, data: bytes, addr: Address) -> None:
         """Send to one address; the GCS address goes through the downlink netem."""
+        if self.radio_off:
+            return
         if addr == self.gcs_addr and self.netem_down.active:
             delay = self.netem_down.decide()
             if delay is None:
@@ -304,6 +307,8 @@ class VehicleEndpoint:
                 self.counters.tx_errors += 1
                 return
             self.counters.rx_datagrams += 1
+            if self.radio_off:  # fault injection: a dead radio hears nothing
+                continue
             if len(data) > MAX_DATAGRAM:
                 self.counters.rx_oversized += 1
                 continue

@@ -155,6 +155,11 @@ class SimRunner:
             raise
         self.search = SearchObserver.for_scenario(scenario, self) if scenario.world else None
         self.step_hooks: list[Callable[[float], None]] = []  # called after every physics step
+        if scenario.faults:
+            from vehicles_sim.faults import FaultInjector
+
+            self.faults = FaultInjector(self, list(scenario.faults))
+            self.step_hooks.append(self.faults)
 
     # ---- construction ----------------------------------------------------------------------------
     def _build_fleets(self) -> None:

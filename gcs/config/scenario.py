@@ -7,6 +7,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from gcs.config.base import StrictModel
+from gcs.config.faults import FaultEvent
 from gcs.config.flocking import FlockingConfig
 from gcs.config.network import LinkConfig, NetworkConfig
 from gcs.config.search import SearchConfig
@@ -48,6 +49,7 @@ class Scenario(StrictModel):
     flocking: FlockingConfig | None = None
     search: SearchConfig | None = None
     world: WorldConfig | None = None
+    faults: list[FaultEvent] = []
 
     @model_validator(mode="after")
     def _mission_sections(self) -> Scenario:
@@ -55,6 +57,12 @@ class Scenario(StrictModel):
             raise ValueError("mission 'flocking' needs a [flocking] section")
         if self.mission == "search" and (self.search is None or self.world is None):
             raise ValueError("mission 'search' needs [search] and [world] sections")
+        for k, f in enumerate(self.faults):
+            count = self.uav.count if f.vehicle_kind == "uav" else self.ugv.count
+            if f.index >= count:
+                raise ValueError(
+                    f"faults[{k}].index = {f.index}: the scenario has {count} {f.vehicle_kind}s"
+                )
         return self
 
     @property

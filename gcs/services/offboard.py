@@ -42,16 +42,22 @@ class OffboardKeeper:
             await self.cc.clock.sleep(self.period_s)
             if not self.active.is_set():
                 continue
-            dropped = []
+            dropped, disarmed = [], []
             for vid in self.vehicles():
                 s = self.cc.store.state(vid)
-                if s is not None and s.link_state == LinkState.CONNECTED and s.mode != "OFFBOARD":
+                if s is None or s.link_state != LinkState.CONNECTED:
+                    continue
+                if not s.armed:
+                    disarmed.append(vid)  # came back from a failure (rovers disarm)
+                if s.mode != "OFFBOARD" or not s.armed:
                     dropped.append(vid)
             if not dropped:
                 continue
             for vid in dropped:
                 self.reengaged[vid] = self.reengaged.get(vid, 0) + 1
             log.warning("re-engaging OFFBOARD for %s", ", ".join(map(str, dropped)))
+            if disarmed:
+                await self.cc.commander.arm(disarmed)
             await self.cc.commander.set_mode(dropped, "OFFBOARD")
 
     @property
