@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -157,6 +158,8 @@ def run_direct_flocking(
     order = itertools.count()
 
     steps = round(duration * physics_hz)
+    cached_block, braking = -1, True
+    acc = np.zeros((n_ugv, 2))
     for step in range(steps + 1):
         t = step * dt
         if step % telemetry_every == 0:
@@ -172,7 +175,7 @@ def run_direct_flocking(
                         int(active[r]),
                     )
                     heapq.heappush(events, (arr, next(order), "status", payload))
-        _deliver(events, t, controller, inputs, row_of, centre_buffers)
+        fresh = _deliver(events, t, controller, inputs, row_of, centre_buffers)
         if step % control_every == 0 and len(controller.status):
             plan = controller.plan_ugvs(t)
             recorder.record_control_step(t, plan.compute_s)
@@ -185,7 +188,7 @@ def run_direct_flocking(
                 arr = links["ca"].arrival(t)
                 if arr is not None:
                     heapq.heappush(events, (arr, next(order), "centre", (j, plan.centre)))
-            _deliver(events, t, controller, inputs, row_of, centre_buffers)
+            fresh |= _deliver(events, t, controller, inputs, row_of, centre_buffers)
         if n_uav and step % guidance_every == 0:
             cmd = controller.guide_uavs(
                 t, UavStates(uav_ids, uav), [b.latest for b in centre_buffers]
@@ -209,7 +212,12 @@ def run_direct_flocking(
             tracks["leader_pos_ne_m"].append(np.round(controller.leader_state(t)[0], 2).tolist())
         if step == steps:
             break
-        acc, _ = inputs.command(t, ugv_vel, scenario.ugv.accel_max_m_s2, dt)
+        # The buffered element only changes on a new plan or an element boundary; braking
+        # (nothing covers now) depends on the velocity, so it is recomputed every step.
+        block = math.floor(t / cfg.period_s + 1e-9)
+        if fresh or block != cached_block or braking:
+            acc, covered = inputs.command(t, ugv_vel, scenario.ugv.accel_max_m_s2, dt)
+            cached_block, braking = block, not bool(covered.all())
         ugv_pos, ugv_vel = step_ugv(
             ugv_pos, ugv_vel, acc, dt, scenario.ugv.accel_max_m_s2, scenario.ugv.speed_max_m_s
         )
@@ -231,21 +239,45 @@ def _deliver(
     inputs: FleetInputBuffer,
     row_of: dict[int, int],
     centre_buffers: list[CentreBuffer],
-) -> None:
-    """Hand every message that has arrived by t_s to its receiver."""
+) -> bool:
+    """Hand every message that has arrived by t_s to its receiver; True if a plan arrived.
+
+    Status reports arriving together are ingested as one batch, in arrival order (so when
+    one rover's reports both arrive, the newer stamp still wins in the status buffer).
+    """
+    plan_arrived = False
+    batch: list[tuple[int, Array, Array, float, int]] = []
+
+    def flush() -> None:
+        if not batch:
+            return
+        newest: dict[int, tuple[int, Array, Array, float, int]] = {}
+        for rep in batch:
+            held = newest.get(rep[0])
+            if held is None or rep[3] > held[3]:
+                newest[rep[0]] = rep
+        reps = list(newest.values())
+        controller.ingest(
+            UgvStatus(
+                np.array([r[0] for r in reps]),
+                np.array([r[1] for r in reps]),
+                np.array([r[2] for r in reps]),
+                np.array([r[3] for r in reps]),
+                np.array([r[4] for r in reps]),
+            )
+        )
+        batch.clear()
+
     while events and events[0][0] <= t_s + 1e-12:
         _, _, kind, payload = heapq.heappop(events)
         if kind == "status":
-            uid, pos, vel, stamp, active = payload
-            controller.ingest(
-                UgvStatus(
-                    np.array([uid]), pos[None], vel[None], np.array([stamp]), np.array([active])
-                )
-            )
+            batch.append(payload)
         elif kind == "plan":
             uid, plan_id, t0, pdt, acc = payload
-            inputs.push(row_of[uid], plan_id, t0, pdt, acc)
+            plan_arrived |= inputs.push(row_of[uid], plan_id, t0, pdt, acc)
         else:
             j, centre = payload
             assert isinstance(centre, UgvCentre)
             centre_buffers[j].push(centre)
+    flush()
+    return plan_arrived

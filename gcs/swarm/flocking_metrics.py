@@ -15,8 +15,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 Array = NDArray[np.float64]
@@ -38,6 +36,25 @@ def _pairs_within(pos: Array, radius: float) -> tuple[NDArray[np.int64], Array]:
         return np.stack([i[keep], j[keep]], axis=-1), d[keep]
     pairs = cKDTree(pos).query_pairs(radius, output_type="ndarray").astype(np.int64)
     return pairs, np.linalg.norm(pos[pairs[:, 0]] - pos[pairs[:, 1]], axis=-1)
+
+
+def _components(pairs: NDArray[np.int64], n: int) -> int:
+    """Connected components of the neighbour graph (union-find over the pair list)."""
+    parent = list(range(n))
+
+    def root(k: int) -> int:
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    count = n
+    for i, j in pairs.tolist():
+        ri, rj = root(i), root(j)
+        if ri != rj:
+            parent[ri] = rj
+            count -= 1
+    return count
 
 
 def min_pair_distance(pos: Array) -> float:
@@ -64,8 +81,7 @@ def ugv_metrics(
     n = len(pos_ne_m)
     pairs, dist = _pairs_within(pos_ne_m, range_m)
     err = np.abs(dist - d_m)
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    components = connected_components(graph, directed=False)[0] if n else 0
+    components = _components(pairs, n)
     mismatch = np.linalg.norm(vel_ne_m_s - leader_vel_ne_m_s, axis=-1)
     return {
         "neighbor_error_mean_m": float(err.mean()) if len(err) else float("nan"),

@@ -24,7 +24,7 @@ UGV_ONLY = ["uav.count=0", 'uav.spawn={ kind = "random" }']
 @pytest.fixture(scope="module")
 def paper_run():
     sc = load_scenario("heterogeneous")
-    return sc, run_direct_flocking(sc, seed=1)
+    return sc, run_direct_flocking(sc, seed=1, duration_s=130.0)  # the turn is 60-120 s
 
 
 def test_paper_scenario_converges_and_stays_converged_through_the_turn(paper_run) -> None:
