@@ -112,10 +112,23 @@ class UavGuidanceConfig(StrictModel):
 class FlockingConfig(StrictModel):
     """UGV flocking RHC (6.6, 6.17-6.21) and its optimizer choice.
 
-    Cost weights beyond the chapter's c1, c2: `consensus_weight`, the smoothing scales (None =
-    squared norm, a value s = pseudo-Huber, quadratic below s and s*|e| beyond, i.e. the
-    chapter's plain norm with a bounded pull), `effort_weight`, and penalties for the bounds
-    of 6.6 and for the barrier below `safety_distance_m`.
+    The chapter's values: d_m, range_factor (R = 1.2 d), a, b, h, c1, c2, horizon_s (T_p),
+    period_s (delta = T, the replanning period), control_horizon_s (t_c: the part of each plan
+    executed before the next replaces it; plans are made every period, t_c = delta as in
+    6.2.4), pso. Erratum: epsilon > 0 replaces xi = 0.
+    Measured choices the chapter leaves open (README, bench/flocking_compare.py):
+    - `consensus_weight` and the smoothing scales of the norm terms (None = |e|^2 / 2; a value
+      s = pseudo-Huber: quadratic below s, s|e| beyond, i.e. the chapter's plain norm with a
+      bounded pull);
+    - `follow_centroid_weight`: N w |centroid - leader|^2 / 2 moves the flock as a whole, closing
+      the centroid offset a bounded per-agent pull leaves without squeezing the lattice;
+    - `effort_weight`, penalties for the bounds of 6.6, the barrier below `safety_distance_m`
+      (11 m: a healthy lattice sits at 14-15 m; a lower barrier let agents stack in pairs);
+    - `samples_per_step` (cost quadrature points per period), `pair_margin_m` (pruning);
+    - delay compensation (6.2.5): `n_tau` periods of delay covered; the downlink delay is
+      measured from the rovers' executed-plan reports; before the first measurement the
+      controller assumes `assumed_downlink_delay_s` (None: n_tau * T when the reports carry
+      plan ids, 0 when they never do).
     """
 
     optimizer: Literal["pso", "gradient", "memetic", "apf"] = "gradient"
