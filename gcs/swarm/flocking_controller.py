@@ -2,15 +2,24 @@
 planner loop alike.
 
 Every period T = delta the control center
-1. merges the UGV reports into its status buffer (6.2.5.1: newest per UGV by vehicle stamp);
-2. with delay compensation, carries each UGV's state from its stamp to now by replaying the
-   plans it was sent through a replica of its input buffer (else uses the states as received);
+1. merges the UGV reports into its status buffer (6.2.5.1: newest per UGV by vehicle stamp)
+   and measures the downlink delay from the executed-plan ids the rovers report;
+2. with delay compensation, carries each UGV's state from its stamp forward by replaying the
+   plans it was sent through a replica of its input buffer, to the first instant the new plan
+   can take effect (now + m T, m = floor(tau_cg / T) + 1, 0 without delay); the first m
+   elements of the new sequence are "committed": what each rover executes anyway from the
+   plans it holds, so the sequence is consistent however late within m T it arrives;
+   without compensation the states are used as received and m = 0;
 3. plans the horizon (RHC with the configured optimizer, or the APF baseline) against the
    virtual leader's *planned path*, warm-started from the previous plan;
-4. returns, per UGV, the whole sequence (t0, dt, L accelerations; L covers n_tau periods of
-   delay, 6.2.5.2) and the group centre to broadcast to the UAVs (6.2.5.3).
+4. returns, per UGV, the whole sequence (t0 = now, dt = T, `cfg.sequence_length` elements:
+   committed, optimized, leader feed-forward padding; 6.2.5.2) and the group centre to
+   broadcast to the UAVs (6.2.5.3).
 UAV guidance (6.28) is a separate call so it can run at its own rate, on the control center or
 on each UAV with its own centre buffer.
+
+The chapter describes the compensation only in prose and figures; this scheme is our reading
+of its intent (the measured comparison with compensation off is in the README).
 """
 
 from __future__ import annotations
