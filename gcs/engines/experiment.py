@@ -204,6 +204,8 @@ def run_sweep(
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
     labels = {c.index: c.label for c in plan.configurations}
+    if scheduler and n_workers:
+        log.warning("--workers applies to a LocalCluster; %s has its own workers", scheduler)
     workers = None if scheduler else min(n_workers or default_workers(), len(plan.tasks))
     with dask_client(scheduler, workers, dashboard) as (client, info):
         if info.dashboard:

@@ -122,6 +122,8 @@ def fmt(x: float | None, decimals: int | None = -1) -> str:
     """A number for humans: ~3 significant digits, no exponent below 1e6 (or `decimals`)."""
     if x is None or not math.isfinite(x):
         return "-"
+    if decimals == -1 and float(x).is_integer() and abs(x) < 1e6:
+        return f"{x:.0f}"  # counts (targets found, violations) read as counts
     d = _decimals(x) if decimals == -1 else decimals
     return f"{x:.3g}" if d is None else f"{x:.{d}f}"
 
@@ -133,8 +135,8 @@ def describe(s: MetricSummary) -> str:
     if st.mean is None:
         text = "not reached" if s.reached is not None else "-"
         return f"{text} (0/{s.n_ok})" if s.reached is not None else text
-    if st.half_width is None:
-        text = fmt(st.mean)
+    if st.half_width is None or (st.half_width == 0.0 and float(st.mean).is_integer()):
+        text = fmt(st.mean) if st.half_width is None else f"{fmt(st.mean)} ± 0"
     else:
         d = _decimals(st.mean)
         text = f"{fmt(st.mean, d)} ± {fmt(st.half_width, d)}"

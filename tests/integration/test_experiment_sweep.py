@@ -16,8 +16,11 @@ from pathlib import Path
 import pytest
 
 from gcs.cli import main
+from gcs.config import load_scenario
 from gcs.engines.experiment_metrics import is_timing_key
 from gcs.engines.experiment_stats import mean_ci
+from gcs.engines.experiment_worker import describe_error
+from gcs.engines.run import run_direct
 
 SWEEP = [
     "heterogeneous",
@@ -137,7 +140,12 @@ def test_a_failing_run_is_recorded_and_the_sweep_finishes(scheduler: str, tmp_pa
     ok, bad = _rows(tmp_path / "runs.csv")
     assert ok["status"] == "ok" and ok["error"] == "" and ok["velocity_mismatch_m_s"] != ""
     assert bad["status"] == "error" and bad["ugv.spawn.radius_m"] == "1.0"
-    assert bad["error"].startswith("ValueError: spawn: cannot place 3 vehicles")
+    failing = load_scenario(
+        "heterogeneous", ["duration_s=4", "ugv.count=3", "ugv.spawn.radius_m=1.0"]
+    )
+    with pytest.raises(ValueError) as raised:
+        run_direct(failing.model_copy(update={"seed": int(bad["seed"])}))
+    assert bad["error"] == describe_error(raised.value)  # the engine's own exception text
     assert bad["velocity_mismatch_m_s"] == ""
     summary = {(r["config"], r["metric"]): r for r in _rows(tmp_path / "summary.csv")}
     assert summary[("radius_m=1.0", "velocity_mismatch_m_s")]["n_failed"] == "1"

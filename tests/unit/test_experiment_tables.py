@@ -20,6 +20,7 @@ from gcs.engines.experiment_tables import (
     write_summary_csv,
 )
 from gcs.engines.experiment_worker import RunRecord, describe_error, execute_run
+from gcs.engines.run import run_direct
 
 T_975_DF2 = 4.302653  # Student t, two-sided 95%, 2 degrees of freedom
 
@@ -144,8 +145,10 @@ def test_a_failing_run_becomes_a_record_not_an_exception(plan: SweepPlan) -> Non
     )
     rec = execute_run(bad.tasks[0])
     assert not rec.ok and rec.metrics == {}
-    assert rec.error.startswith("ValueError: spawn: cannot place 2 vehicles")
-    assert "(at direct_flocking.py:" in rec.error
+    with pytest.raises(ValueError) as raised:
+        run_direct(bad.tasks[0].scenario)
+    assert rec.error == describe_error(raised.value)
+    assert rec.error.startswith("ValueError: ") and ".py:" in rec.error
     assert rec.seed == bad.seeds[0] and rec.worker
 
 
@@ -178,3 +181,20 @@ def test_two_axes_plot_groups_by_the_first_key(tmp_path: Path) -> None:
     assert path is not None and path.read_bytes()[:4] == b"\x89PNG"
     md = markdown_summary(plan, summaries, records)
     assert "| delay_s=3.0 delay_compensation=false | 4/4 | not reached (0/4) |" in md
+
+
+def test_number_formatting() -> None:
+    from gcs.engines.experiment_tables import fmt
+
+    assert [fmt(v) for v in (0.0, 4.0, 12.0, 0.1234, 1.234, 12.34, 123.4, 2.5e-5)] == [
+        "0",
+        "4",
+        "12",
+        "0.123",
+        "1.23",
+        "12.3",
+        "123",
+        "2.5e-05",
+    ]
+    assert fmt(None) == "-" and fmt(float("nan")) == "-"
+    assert fmt(4.0, 2) == "4.00"
