@@ -225,7 +225,7 @@ def spec_from_dict(data: Mapping[str, Any], source: str = "<experiment>") -> Exp
         err = exc.errors()[0]
         loc = err.get("loc", ())
         field = ".".join(str(p) for p in loc) or "<root>"
-        value = None if err.get("type") == "missing" else err.get("input")
+        value = None if err.get("type") == "missing" or not loc else err.get("input")
         reason = "unknown field" if err.get("type") == "extra_forbidden" else _first_error(exc)
         raise ScenarioError(source, field, value, reason) from None
 
@@ -269,7 +269,12 @@ def with_cli_options(
         new_overrides.pop(key, None)
     for text in overrides:
         path, value = parse_override(text)
-        new_overrides[".".join(path)] = value
+        key = ".".join(path)
+        if key in new_vary:
+            raise ScenarioError(
+                "--set", key, value, f"varied by this experiment (change it with --vary {key}=...)"
+            )
+        new_overrides[key] = value
     data = spec.model_dump()
     data["vary"] = new_vary
     data["overrides"] = new_overrides

@@ -126,8 +126,14 @@ def test_cli_options_apply_to_a_definition() -> None:
     s2 = with_cli_options(base, vary=[("duration_s", [10.0, 20.0])])
     assert "duration_s" not in s2.overrides and s2.vary["duration_s"] == [10.0, 20.0]
     # ... but fixing a varied key would silently pin the axis
-    with pytest.raises(ScenarioError, match="both varied and overridden"):
+    with pytest.raises(ScenarioError) as err:
         with_cli_options(base, overrides=["flocking.optimizer=pso"])
+    assert (err.value.source, err.value.field, err.value.value) == (
+        "--set",
+        "flocking.optimizer",
+        "pso",
+    )
+    assert "varied by this experiment" in err.value.reason
 
 
 def test_plan_uses_the_same_seeds_in_every_configuration() -> None:
