@@ -67,17 +67,17 @@ class AreaConfig(StrictModel):
         if not np.all(np.isfinite(c)):
             return np.zeros(0, dtype=np.int64)
         cs = self.cell_size_m
-        i0 = max(0, math.floor((c[0] - radius_m) / cs - 0.5))
-        i1 = min(self.cells_x - 1, math.ceil((c[0] + radius_m) / cs - 0.5))
-        j0 = max(0, math.floor((c[1] - radius_m) / cs - 0.5))
-        j1 = min(self.cells_y - 1, math.ceil((c[1] + radius_m) / cs - 0.5))
-        if i1 < i0 or j1 < j0:
-            return np.zeros(0, dtype=np.int64)
-        ii = np.arange(i0, i1 + 1)
-        jj = np.arange(j0, j1 + 1)
+        k = math.ceil(radius_m / cs + 0.5)
+        offs = np.arange(-k, k + 1)
+        i0 = math.floor(c[0] / cs)
+        j0 = math.floor(c[1] / cs)
+        ii = i0 + offs
+        jj = j0 + offs
         dn = (ii + 0.5) * cs - c[0]
         de = (jj + 0.5) * cs - c[1]
         inside = dn[:, None] ** 2 + de[None, :] ** 2 <= radius_m * radius_m
+        inside &= ((ii >= 0) & (ii < self.cells_x))[:, None]
+        inside &= ((jj >= 0) & (jj < self.cells_y))[None, :]
         gi, gj = np.nonzero(inside)
         return (ii[gi] * self.cells_y + jj[gj]).astype(np.int64)
 

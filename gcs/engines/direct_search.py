@@ -73,7 +73,7 @@ def run_direct_search(
     scenario: Scenario,
     seed: int | None = None,
     duration_s: float | None = None,
-    physics_hz: float = 5.0,
+    physics_hz: float = 2.0,
     flight: Literal["3dof", "kinematic"] = "3dof",
 ) -> SearchRun:
     """Fly the search mission in lockstep and score it (deterministic for a seed)."""
@@ -103,8 +103,9 @@ def run_direct_search(
     for step in range(n_steps + 1):
         t = step * dt
         if t >= next_obs - 1e-9:
+            looks = world.observe_many(state[:, NORTH : DOWN + 1], t)
             for k, uid in enumerate(ids):
-                cells, det = world.observe(state[k, NORTH : DOWN + 1], t)
+                cells, det = looks[k]
                 metrics.observe_cells(cells)
                 found = ctrl.ingest(uid, t, state[k, NORTH : EAST + 1], cells, det)
                 if found:

@@ -138,25 +138,31 @@ class SearchGuidance:
         return tracking_seed(u.route, s, pos, pose[2], step_m, self.cfg.horizon_points, dpsi_max)
 
     def _steal(self, thief: int, pose: tuple[float, float, float], done: NDArray[np.bool_]) -> bool:
-        """Give the free UAV `thief` the far half of the longest undone route, if worth it."""
-        best, best_rem = None, _STEAL_MIN_M
+        """Give the free UAV `thief` the far half of another UAV's undone route, if it pays.
+
+        It pays when the half handed over is longer than twice the thief's trip to it (the
+        donor finishes that much sooner, the thief spends the trip) and above steal_min_m.
+        """
+        best, best_gain = None, 0.0
+        here = np.array(pose[:2])
         for j, v in enumerate(self.uavs):
             if j == thief or v.route is None or v.route_s is None or v.route_cells is None:
                 continue
             last = last_undone(v.route_s, v.route_cells, done)
-            if last is None:
+            if last is None or last - v.cursor_m < _STEAL_MIN_M:
                 continue
-            rem = last - v.cursor_m
-            if rem > best_rem:
-                best, best_rem = j, rem
+            split = v.cursor_m + 0.5 * (last - v.cursor_m)
+            trip = float(np.linalg.norm(v.route.at(np.array([split]))[0][0] - here))
+            gain = 0.5 * (last - v.cursor_m) - 2.0 * trip
+            if gain > best_gain:
+                best, best_gain = (j, split), gain
         if best is None:
             return False
-        donor = self.uavs[best]
+        donor = self.uavs[best[0]]
         assert donor.route is not None
-        split = donor.cursor_m + 0.5 * best_rem
-        tail = donor.route.tail(split)
+        tail = donor.route.tail(best[1])
         cursor = donor.cursor_m
-        self._set_route(donor, donor.route.head(split))
+        self._set_route(donor, donor.route.head(best[1]))
         donor.cursor_m = cursor
         self._set_route(self.uavs[thief], join_route(pose, tail, self.turn_radius_m))
         return True
@@ -252,11 +258,12 @@ class SearchGuidance:
                 ref_w[i] = 1.0
             else:
                 u.mode = "free"
-                todo = cov_value * (~done)
-                terminal[i] = (
-                    cfg.w_term
-                    * self.blocks.value_to_go(self.blocks.block_sums(todo)[None, :], beta_cov)[0]
-                )
+                if self._steal(i, pose, done):
+                    sweep = self._sweep_refs(u, pose, done, float(step_m[i]), dmax, rejoin=False)
+                    if sweep is not None:
+                        u.mode = "sweep"
+                        refs[i], seeds[i] = sweep
+                        ref_w[i] = 1.0
             modes.append(u.mode)
         planned = np.zeros(self.area.n_cells + 1, dtype=bool)
         for u in self.uavs:

@@ -159,10 +159,14 @@ class SearchMap:
         self.observed[c] = True
         self.looks[c] += 1
         if self.targets:
-            self._lr[c] = look_likelihood_ratio(d, pd, pf)
-            for tb in self.targets:
-                tb.update(self._lr)
-            self._lr[c] = 1.0
+            centre = self.area.cell_centers_ne_m(c).mean(axis=0)
+            reach = 2.0 * self.sensor.radius_m + self.area.cell_size_m
+            near = [tb for tb in self.targets if tb.may_see(centre, reach)]
+            if near:
+                self._lr[c] = look_likelihood_ratio(d, pd, pf)
+                for tb in near:
+                    tb.update(self._lr)
+                self._lr[c] = 1.0
         return self._declare(t_s, c[d])
 
     def _probability_at(self, cells: NDArray[np.int64]) -> Array:

@@ -57,6 +57,28 @@ class TargetBelief:
         self.weight = np.full(n_particles, blob.weight / n_particles)
         self.absent = 1.0 - blob.weight
         self._cells = area.cell_of(self.pos_ne_m)
+        self._box = self._bbox()
+
+    def _bbox(self) -> tuple[float, float, float, float]:
+        """Particle extent (north min, north max, east min, east max)."""
+        p = self.pos_ne_m
+        return (
+            float(p[:, 0].min()),
+            float(p[:, 0].max()),
+            float(p[:, 1].min()),
+            float(p[:, 1].max()),
+        )
+
+    def may_see(self, center_ne_m: Array, radius_m: float) -> bool:
+        """Whether a look of radius_m at center_ne_m can touch any particle's cell."""
+        n0, n1, e0, e1 = self._box
+        r = radius_m + self._area.cell_size_m
+        return not (
+            center_ne_m[0] + r < n0
+            or center_ne_m[0] - r > n1
+            or center_ne_m[1] + r < e0
+            or center_ne_m[1] - r > e1
+        )
 
     # -- motion ---------------------------------------------------------------------------
     def _free(self, pos: Array) -> NDArray[np.bool_]:
@@ -123,6 +145,7 @@ class TargetBelief:
             self.heading_rad[blocked] += np.pi
             self.pos_ne_m = new
         self._cells = self._area.cell_of(self.pos_ne_m)
+        self._box = self._bbox()
 
     # -- observation ----------------------------------------------------------------------
     def cells(self) -> NDArray[np.int64]:
@@ -179,6 +202,7 @@ class TargetBelief:
         self.speed_m_s = self.speed_m_s[idx].copy()
         self.weight = np.full(n, s / n)
         self._cells = self._area.cell_of(self.pos_ne_m)
+        self._box = self._bbox()
         return True
 
 

@@ -32,6 +32,9 @@ class TargetSet:
         self.area = area
         self.rng = rng
         self.blockers = [z for z in threats if z.kind in ("no_fly", "mountain")]
+        self._boxes = [
+            (np.min(z.polygon_ne_m, axis=0), np.max(z.polygon_ne_m, axis=0)) for z in self.blockers
+        ]
         self.pos_ne_m = np.array([t.pos_ne_m for t in targets], dtype=float).reshape(-1, 2)
         self.speed_m_s = np.array([t.speed_m_s for t in targets], dtype=float)
         self.motion = np.array([t.motion for t in targets], dtype=object)
@@ -48,8 +51,10 @@ class TargetSet:
 
     def _blocked(self, pos: Array) -> NDArray[np.bool_]:
         out = np.zeros(len(pos), dtype=bool)
-        for zone in self.blockers:
-            out |= zone.contains(pos)
+        for zone, (lo, hi) in zip(self.blockers, self._boxes, strict=True):
+            near = np.all((pos >= lo) & (pos <= hi), axis=1)
+            if np.any(near):
+                out[near] |= zone.contains(pos[near])
         return out
 
     def step(self, t_s: float) -> None:

@@ -77,6 +77,29 @@ class World:
         detected = self._sensor_rng.random(len(cells)) < rate
         return cells, detected
 
+    def observe_many(
+        self, pos_ned_m: ArrayLike, t_s: float
+    ) -> list[tuple[NDArray[np.int64], NDArray[np.bool_]]]:
+        """observe() for several UAVs at one time, in row order (same draws as one by one)."""
+        pos = np.asarray(pos_ned_m, dtype=float).reshape(-1, 3)
+        if not np.all(np.isfinite(pos[:, :2])):
+            raise ValueError(f"pos_ned_m: expected finite positions, got {pos.tolist()}")
+        self.step(t_s)
+        looks = [self.area.disc_cells(p[:2], self._radius_m) for p in pos]
+        tc = self.targets.cells()
+        tc = tc[tc >= 0]
+        draws = self._sensor_rng.random(sum(len(c) for c in looks))
+        out = []
+        k = 0
+        for cells in looks:
+            occupied = np.zeros(len(cells), dtype=bool)
+            for c in tc:
+                occupied |= cells == c
+            rate = np.where(occupied, self.p_detect[cells], self.p_false_alarm[cells])
+            out.append((cells, draws[k : k + len(cells)] < rate))
+            k += len(cells)
+        return out
+
     def is_violation(self, pos_ned_m: ArrayLike) -> bool:
         """Whether a vehicle at pos_ned_m is inside a zone forbidden at its altitude."""
         pos = np.asarray(pos_ned_m, dtype=float).reshape(-1)
