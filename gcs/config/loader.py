@@ -97,8 +97,9 @@ def scenario_from_dict(data: Mapping[str, Any], source: str = "<scenario>") -> S
         field = ".".join(str(p) for p in loc) or "<root>"
         value = err.get("input") if err.get("type") != "missing" else None
         if isinstance(value, Mapping):
-            value = _lookup(data, loc) if err.get("type") != "extra_forbidden" else value
-        reason = err.get("msg", "invalid")
+            # a model-level check: the reason names the fields; the whole table is noise
+            value = "{...}"
+        reason = str(err.get("msg", "invalid")).removeprefix("Value error, ")
         if err.get("type") == "extra_forbidden":
             reason = "unknown field"
         raise ScenarioError(source, field, value, reason) from None
