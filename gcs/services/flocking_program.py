@@ -87,6 +87,7 @@ class FlockingProgram:
         self.plans_sent = 0
         self.sequence_len = min(self.cfg.sequence_length, MAX_SEQUENCE)
         self.skipped_stale = 0
+        self.plan_lateness_s: list[float] = []  # mission time at issue minus the period boundary
         self.tracks: dict[str, list[Any]] = {
             "t_s": [],
             "ugv_pos_ne_m": [],
@@ -307,6 +308,7 @@ class FlockingProgram:
             if len(status.ids):
                 assert self.planner is not None
                 plan = await self.planner.call("plan_ugvs", target, status)
+                self.plan_lateness_s.append(self.mission_time() - target)
                 self.last_plan = plan
                 self.recorder.record_control_step(target, plan.compute_s)
                 self._send_plan(plan, {s.id.numeric: s for s in ugvs}, uavs)
