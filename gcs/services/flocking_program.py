@@ -156,6 +156,20 @@ class FlockingProgram:
                 return ugvs, uavs
             await asyncio.sleep(0.05)
 
+    async def _fresh_fleet(
+        self, timeout_s: float = 30.0
+    ) -> tuple[list[VehicleState], list[VehicleState], UgvStatus]:
+        """UGVs with fresh states (and UAVs) right now; waits out a momentary gap."""
+        deadline = time.monotonic() + max(self.cc.clock.wall_s(timeout_s), 5.0)
+        while True:
+            ugvs, uavs = self._usable(VehicleKind.UGV), self._usable(VehicleKind.UAV)
+            status = self._status(ugvs)
+            if len(status.ids):
+                return ugvs, uavs, status
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"no UGV with a fresh state within {timeout_s:g} s")
+            await asyncio.sleep(0.05)
+
     def _status(self, ugvs: list[VehicleState]) -> UgvStatus:
         stale_after = 3.0 * self.cfg.period_s * max(1, self.cfg.n_tau)
         now = self.cc.clock.now_s()
@@ -242,13 +256,12 @@ class FlockingProgram:
             "gcs.swarm.flocking_controller:FlockingController", *self._planner_args
         )
         await self.planner.ready()  # spawn + imports take seconds: not on mission time
-        ugvs = self._usable(VehicleKind.UGV) or ugvs
-        uavs = self._usable(VehicleKind.UAV) or uavs
+        ugvs, uavs, status = await self._fresh_fleet()
         if self._recovery is not None:
             self.clock.recover(self._recovery)
         else:
             self.clock.start()
-        first = await self.planner.call("plan_ugvs", self.mission_time(), self._status(ugvs))
+        first = await self.planner.call("plan_ugvs", self.mission_time(), status)
         self.last_plan = first
         self._send_plan(first, {s.id.numeric: s for s in ugvs}, uavs)
         for s in uavs:  # hold course until the first guidance step
@@ -332,6 +345,7 @@ class FlockingProgram:
             await self.cc.clock.sleep(period)
 
     async def _metrics_loop(self) -> None:
+        next_t = self.mission_time()
         while True:
             await self._resumed.wait()
             ugvs = self._usable(VehicleKind.UGV)
@@ -356,7 +370,11 @@ class FlockingProgram:
                     uav_speed if len(uavs) else None,
                 )
                 self.sink.metric(t, sample)
-            await self.cc.clock.sleep(1.0)
+            next_t += 1.0  # 1 Hz of mission time, on absolute deadlines
+            lag = self.mission_time() - next_t
+            if lag > 1.0:  # fell behind (a loaded machine): skip, don't burst
+                next_t += math.floor(lag)
+            await self.cc.clock.sleep(max(0.0, next_t - self.mission_time()))
 
     # -- lifecycle --------------------------------------------------------------------------------
     def _fleet_ids(self) -> list[VehicleId]:
