@@ -577,17 +577,22 @@
   }
 
   function worldBounds(m, overlay) {
+    if (state.manualView) return state.manualView;
+    const mode = $("view-select").value;
     const area = overlay.area || (state.layer && state.layer);
-    if (area && area.cells_x) {
+    if (mode === "auto" && area && area.cells_x) {
       return { n0: 0, e0: 0, n1: area.cells_x * area.cell_size_m, e1: area.cells_y * area.cell_size_m };
     }
     const pts = [];
     for (const v of state.vehicles.values()) {
+      if (mode !== "auto" && v.kind !== mode) continue;
       if (v.pos_ned_m && v.pos_ned_m[0] !== null) pts.push([v.pos_ned_m[0], v.pos_ned_m[1]]);
     }
-    for (const key of ["leader", "centre"]) {
-      const p = overlay[key] && overlay[key].pos_ne_m;
-      if (p) pts.push(p);
+    if (mode !== "uav") {
+      for (const key of ["leader", "centre"]) {
+        const p = overlay[key] && overlay[key].pos_ne_m;
+        if (p) pts.push(p);
+      }
     }
     if (!pts.length) return state.view || { n0: -100, e0: -100, n1: 100, e1: 100 };
     let n0 = Infinity, e0 = Infinity, n1 = -Infinity, e1 = -Infinity;
@@ -599,13 +604,66 @@
     const want = { n0: n0 - pad, e0: e0 - pad, n1: n1 + pad, e1: e1 + pad };
     const v = state.view;
     // hysteresis: keep the view while everything fits and it is not far too large
-    if (v && n0 >= v.n0 && e0 >= v.e0 && n1 <= v.n1 && e1 <= v.e1) {
+    if (v && v.mode === mode && n0 >= v.n0 && e0 >= v.e0 && n1 <= v.n1 && e1 <= v.e1) {
       const vs = Math.max(v.n1 - v.n0, v.e1 - v.e0);
       if (vs < 3 * (span + 2 * pad)) return v;
     }
-    state.view = want;
-    return want;
+    state.view = { ...want, mode };
+    return state.view;
   }
+
+  // wheel zooms about the cursor, drag pans, double-click returns to the automatic fit
+  function canvasToWorld(ev) {
+    const xf = state.xf;
+    const rect = $("map").getBoundingClientRect();
+    const x = (ev.clientX - rect.left) * xf.dpr;
+    const y = (ev.clientY - rect.top) * xf.dpr;
+    return { e: xf.b.e0 + (x - xf.ox) / xf.s, n: xf.b.n0 + (xf.H - xf.oy - y) / xf.s };
+  }
+
+  function visibleBounds() {
+    const xf = state.xf;
+    return {
+      e0: xf.b.e0 - xf.ox / xf.s, e1: xf.b.e0 + (xf.W - xf.ox) / xf.s,
+      n0: xf.b.n0 - xf.oy / xf.s, n1: xf.b.n0 + (xf.H - xf.oy) / xf.s,
+    };
+  }
+
+  $("map").addEventListener("wheel", (ev) => {
+    if (!state.xf) return;
+    ev.preventDefault();
+    const p = canvasToWorld(ev);
+    const b = visibleBounds();
+    const k = Math.exp(Math.max(-1, Math.min(1, ev.deltaY * 0.002)));
+    state.manualView = {
+      n0: p.n - (p.n - b.n0) * k, n1: p.n + (b.n1 - p.n) * k,
+      e0: p.e - (p.e - b.e0) * k, e1: p.e + (b.e1 - p.e) * k,
+    };
+    state.dirty.map = true;
+  }, { passive: false });
+  let drag = null;
+  $("map").addEventListener("mousedown", (ev) => {
+    if (state.xf) drag = { x: ev.clientX, y: ev.clientY, b: visibleBounds(), s: state.xf.s / state.xf.dpr };
+  });
+  window.addEventListener("mousemove", (ev) => {
+    if (!drag) return;
+    const de = (ev.clientX - drag.x) / drag.s;
+    const dn = (ev.clientY - drag.y) / drag.s;
+    state.manualView = {
+      n0: drag.b.n0 + dn, n1: drag.b.n1 + dn, e0: drag.b.e0 - de, e1: drag.b.e1 - de,
+    };
+    state.dirty.map = true;
+  });
+  window.addEventListener("mouseup", () => (drag = null));
+  $("map").addEventListener("dblclick", () => {
+    state.manualView = null;
+    state.dirty.map = true;
+  });
+  $("view-select").addEventListener("change", () => {
+    state.manualView = null;
+    state.view = null;
+    state.dirty.map = true;
+  });
 
   function drawMap() {
     const canvas = $("map");
@@ -618,10 +676,11 @@
     const m = selectedMission();
     const overlay = m ? overlayOf(m.id) : {};
     const b = worldBounds(m, overlay);
-    const margin = 24 * dpr;
+    const margin = (state.manualView ? 0 : 24) * dpr;
     const s = Math.min((W - 2 * margin) / (b.e1 - b.e0), (H - 2 * margin) / (b.n1 - b.n0));
     const ox = (W - s * (b.e1 - b.e0)) / 2;
     const oy = (H - s * (b.n1 - b.n0)) / 2;
+    state.xf = { s, ox, oy, b, W, H, dpr };
     const X = (e) => ox + (e - b.e0) * s;
     const Y = (n) => H - oy - (n - b.n0) * s;
 
@@ -673,6 +732,9 @@
         ctx.globalAlpha = 0.6;
         ctx.beginPath();
         pts.forEach((p, k) => (k ? ctx.lineTo(X(p[2]), Y(p[1])) : ctx.moveTo(X(p[2]), Y(p[1]))));
+        if (v && v.link_state === "connected" && v.pos_ned_m && v.pos_ned_m[0] !== null) {
+          ctx.lineTo(X(v.pos_ned_m[1]), Y(v.pos_ned_m[0])); // recorded track, then live position
+        }
         ctx.stroke();
         ctx.globalAlpha = 1;
       }
@@ -874,7 +936,13 @@
   function drawPlots() {
     const m = selectedMission();
     const metrics = m ? state.metrics.get(m.id) : null;
-    for (const cfg of PLOTS) drawPlot(cfg, metrics);
+    for (const cfg of PLOTS) {
+      // show the plot of the mission's kind (both when there is no mission or kind "none")
+      const box = $(cfg.canvas).parentElement;
+      const kinds = ["search", "flocking"];
+      box.hidden = !!(m && kinds.includes(m.kind) && box.dataset.kind !== m.kind);
+      if (!box.hidden) drawPlot(cfg, metrics);
+    }
   }
 
   // -- mission panel -------------------------------------------------------------------------
@@ -896,6 +964,11 @@
       sel.dataset.sig = want;
     }
     if (m) sel.value = m.id;
+    const layers = (m && m.layers) || [];
+    for (const o of $("layer-select").options) {
+      o.disabled = o.value !== "" && !layers.includes(o.value);
+    }
+    if (!layers.length) $("layer-range").textContent = m ? "no map layers in this mission" : "";
     const st = $("mission-state");
     st.textContent = m ? m.state : "no mission";
     st.className = `state ${m ? m.state : ""}`;

@@ -12,6 +12,7 @@ import logging
 
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
+from fastapi.middleware.gzip import GZipMiddleware
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from gcs.api import routes_mission_data, routes_missions, routes_vehicles, routes_web
@@ -58,6 +59,7 @@ def create_app(runtime: GcsRuntime, settings: ApiSettings) -> FastAPI:
             allow_methods=["GET", "POST"],
             allow_headers=["Authorization", "Content-Type"],
         )
+    app.add_middleware(GZipMiddleware, minimum_size=4096)  # map layers, tracks: 5-10x smaller
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
     app.add_middleware(BearerGuard, token=settings.token, prefix=f"{API_PREFIX}/")
     app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_hosts())

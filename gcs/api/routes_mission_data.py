@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 from typing import Any, Literal
@@ -99,7 +100,7 @@ async def mission_map(
             headers={"Cache-Control": "no-store"},
         )
     rng = value_range(grid)
-    return {
+    head = {
         "mission_id": mission.id,
         "layer": layer,
         "cells_x": int(grid.shape[0]),
@@ -107,8 +108,22 @@ async def mission_map(
         "cell_size_m": cell,
         "min": None if rng is None else rng[0],
         "max": None if rng is None else rng[1],
-        "values": jsonable(grid),
     }
+    # the MapLayerOut shape, encoded directly: 6 significant digits, NaN -> null
+    body = json.dumps(head)[:-1] + ', "values": ' + grid_json(grid) + "}"
+    return Response(body, media_type="application/json", headers={"Cache-Control": "no-store"})
+
+
+def grid_json(grid: np.ndarray, digits: int = 6) -> str:
+    """A 2-D float grid as a JSON array of rows, NaN -> null, rounded to `digits` significant
+    digits of the largest magnitude (short numbers; 10k cells in a few ms)."""
+    finite = np.isfinite(grid)
+    big = float(np.abs(grid[finite]).max()) if finite.any() else 0.0
+    decimals = digits - 1 - math.floor(math.log10(big)) if big > 0 else 0
+    rows = np.round(np.where(finite, grid, 0.0), max(0, decimals)).tolist()
+    for i, j in zip(*np.nonzero(~finite), strict=True):
+        rows[i][j] = None
+    return json.dumps(rows, allow_nan=False)
 
 
 def _downsample(points: list, max_points: int) -> list:

@@ -53,34 +53,46 @@ def jsonable(obj: Any) -> Any:
     return str(obj)
 
 
+def _num(x: float | None, digits: int | None) -> float | None:
+    """finite() for values already numeric (the hot path: no conversion, no try)."""
+    if x is None or x != x or x in (math.inf, -math.inf):  # x != x: NaN
+        return None
+    return round(x, digits) if digits is not None else float(x)
+
+
 def _vec(v: Sequence[float] | None, digits: int | None) -> list[float | None] | None:
-    return None if v is None else [finite(x, digits) for x in v]
+    return None if v is None else [_num(x, digits) for x in v]
 
 
 def heading_deg(s: VehicleState) -> float | None:
     """GPS heading if the vehicle sends one, else attitude yaw, else the velocity course."""
-    h = finite(s.heading_deg)
+    h = _num(s.heading_deg, None)
     if h is not None:
         return h % 360.0
     if s.attitude_rpy_rad is not None:
-        yaw = finite(s.attitude_rpy_rad[2])
+        yaw = _num(s.attitude_rpy_rad[2], None)
         if yaw is not None:
             return math.degrees(yaw) % 360.0
     if s.vel_ned_m_s is not None:
-        vn, ve = finite(s.vel_ned_m_s[0]), finite(s.vel_ned_m_s[1])
+        vn, ve = _num(s.vel_ned_m_s[0], None), _num(s.vel_ned_m_s[1], None)
         if vn is not None and ve is not None and math.hypot(vn, ve) > 0.1:
             return math.degrees(math.atan2(ve, vn)) % 360.0
     return None
 
 
 def vehicle_dict(s: VehicleState, now_s: float, digits: int | None = None) -> dict[str, Any]:
-    """VehicleOut as a dict; `digits` rounds positions/velocities (the stream uses 2)."""
+    """VehicleOut as a dict; `digits` rounds positions/velocities (the stream uses 2).
+
+    Reads attributes only, so a fleet store's mutable VehicleRecord (same field names) works
+    too: the stream uses the records and skips freezing a snapshot per tick.
+    """
+    vel = _vec(s.vel_ned_m_s, None)
     speed = None
-    if s.vel_ned_m_s is not None:
-        vals = [finite(x) for x in s.vel_ned_m_s]
-        if all(v is not None for v in vals):
-            speed = finite(math.sqrt(sum(v * v for v in vals)), digits)  # type: ignore[operator]
+    if vel is not None and None not in vel:
+        speed = _num(math.sqrt(vel[0] ** 2 + vel[1] ** 2 + vel[2] ** 2), digits)  # type: ignore[operator]
     hd = heading_deg(s)
+    hb = _num(s.last_heartbeat_s, digits) or 0.0
+    age = _num(now_s - s.last_heartbeat_s, digits) or 0.0
     return {
         "id": str(s.id),
         "link": s.id.link,
@@ -92,17 +104,17 @@ def vehicle_dict(s: VehicleState, now_s: float, digits: int | None = None) -> di
         "armed": bool(s.armed),
         "system_status": int(s.system_status),
         "link_state": s.link_state.value,
-        "last_heartbeat_s": finite(s.last_heartbeat_s, digits) or 0.0,
-        "last_seen_age_s": max(0.0, finite(now_s - s.last_heartbeat_s, digits) or 0.0),
+        "last_heartbeat_s": hb,
+        "last_seen_age_s": age if age > 0.0 else 0.0,
         "pos_ned_m": _vec(s.pos_ned_m, digits),
-        "vel_ned_m_s": _vec(s.vel_ned_m_s, digits),
+        "vel_ned_m_s": vel if digits is None or vel is None else _vec(vel, digits),
         "speed_m_s": speed,
-        "heading_deg": None if hd is None else finite(hd, digits),
-        "lat_deg": finite(s.lat_deg),
-        "lon_deg": finite(s.lon_deg),
-        "alt_m": finite(s.alt_m, digits),
+        "heading_deg": None if hd is None else _num(hd, digits),
+        "lat_deg": _num(s.lat_deg, None),
+        "lon_deg": _num(s.lon_deg, None),
+        "alt_m": _num(s.alt_m, digits),
         "battery_remaining_pct": s.battery_remaining_pct,
-        "voltage_v": finite(s.voltage_v, 3),
+        "voltage_v": _num(s.voltage_v, 3),
         "landed_state": s.landed_state,
         "duplicate": bool(s.duplicate),
         "messages": int(s.messages),

@@ -42,7 +42,9 @@ EVENTS_KEPT = 30
 
 
 class LatestBuffer:
-    """Pending payloads by key; put() overwrites, take() waits for and drains everything."""
+    """Pending payloads by key; put() overwrites, take() waits for and drains everything.
+
+    Values are opaque here (the hub stores pre-encoded JSON text)."""
 
     def __init__(self) -> None:
         self._items: dict[str, Any] = {}
@@ -92,7 +94,7 @@ class StreamHub:
         self.digits = digits
         self.viser_port = viser_port
         self.clients: set[LatestBuffer] = set()
-        self.last: dict[str, Any] = {}
+        self.last: dict[str, str] = {}  # key -> JSON text of the newest payload
         self.published = 0
         self._task: asyncio.Task | None = None
         self._next_metrics = 0.0
@@ -104,6 +106,8 @@ class StreamHub:
     # -- subscriptions -------------------------------------------------------------------------
     def subscribe(self) -> LatestBuffer:
         """A new client's buffer, primed with the newest payload of every key."""
+        if not self.clients:  # the hub idles without clients: sample now, not stale state
+            self._guarded("poll", lambda: self.poll(time.monotonic()))
         buf = LatestBuffer()
         for key, value in self.last.items():
             buf.put(key, value)
@@ -116,13 +120,18 @@ class StreamHub:
         self.clients.discard(buf)
 
     def publish(self, key: str, value: Any) -> None:
-        """Send a payload to every client unless it equals the last one sent for the key."""
-        if self.last.get(key) == value:
+        """Send a payload to every client unless it equals the last one sent for the key.
+
+        The payload is JSON-encoded once here (not once per client): buffers hold text, and
+        each client's message is assembled from the texts of its pending keys.
+        """
+        text = json.dumps(value, allow_nan=False, separators=(",", ":"))
+        if self.last.get(key) == text:
             return
-        self.last[key] = value
+        self.last[key] = text
         self.published += 1
         for buf in self.clients:
-            buf.put(key, value)
+            buf.put(key, text)
 
     # -- sampling ------------------------------------------------------------------------------
     def ensure_started(self) -> None:
@@ -143,7 +152,8 @@ class StreamHub:
         while True:
             t0 = time.monotonic()
             try:
-                self.poll(t0)
+                if self.clients:  # nobody listening: no work
+                    self.poll(t0)
             except Exception:  # a sampling bug must not end the stream for everyone
                 log.exception("stream sampling failed")
             await asyncio.sleep(max(0.0, period - (time.monotonic() - t0)))
@@ -163,8 +173,8 @@ class StreamHub:
         """Publish what changed: vehicles every tick, metrics and overlay at their own rates."""
         rt = self.runtime
         now = rt.cc.clock.now_s()
-        for vid, st in rt.cc.store.snapshot().items():
-            self.publish(f"vehicle:{vid}", vehicle_dict(st, now, self.digits))
+        for vid, rec in rt.cc.store.records.items():  # records, not a frozen snapshot per tick
+            self.publish(f"vehicle:{vid}", vehicle_dict(rec, now, self.digits))  # type: ignore[arg-type]
         active = rt.missions.active()
         refresh = wall_s >= self._next_overlay
         for m in rt.missions.list():
@@ -240,6 +250,22 @@ def origin_allowed(websocket: WebSocket, allowed_origins: frozenset[str]) -> boo
     host = websocket.headers.get("host", "")
     _, _, origin_host = origin.partition("://")
     return bool(host) and origin_host == host
+
+
+def update_text(seq: int, t_s: float, coalesced: int, items: dict[str, str]) -> str:
+    """One update message from pre-encoded payload texts (keys are plain ASCII names)."""
+    head = json.dumps(
+        {
+            "type": "update",
+            "seq": seq,
+            "t_s": round(t_s, 3),
+            "sent_unix_ms": round(time.time() * 1000.0, 1),
+            "coalesced": coalesced,
+        },
+        separators=(",", ":"),
+    )
+    body = ",".join(f"{json.dumps(key)}:{text}" for key, text in items.items())
+    return f'{head[:-1]},"items":{{{body}}}}}'
 
 
 class _Flow:
@@ -330,15 +356,11 @@ async def serve_stream(
             done = await _first(take, gone.wait())
             if take not in done:
                 break
-            message = {
-                "type": "update",
-                "seq": flow.sent + 1,
-                "t_s": round(hub.runtime.cc.clock.now_s(), 3),
-                "sent_unix_ms": round(time.time() * 1000.0, 1),
-                "coalesced": buf.coalesced,
-                "items": take.result(),
-            }
-            await websocket.send_text(json.dumps(message, allow_nan=False))
+            await websocket.send_text(
+                update_text(
+                    flow.sent + 1, hub.runtime.cc.clock.now_s(), buf.coalesced, take.result()
+                )
+            )
             flow.on_sent()
     except (WebSocketDisconnect, RuntimeError, ConnectionError):
         pass

@@ -99,6 +99,9 @@ class Scene3D:
         scene = self.server.scene
         scene.configure_environment_map(hdri=None)
         scene.set_up_direction("+z")
+        # without the HDRI nothing lights standard materials: a soft ambient plus a "sun"
+        scene.add_light_ambient("/lights/ambient", intensity=0.9)
+        scene.add_light_directional("/lights/sun", intensity=1.6, position=(-1.0, -2.0, 4.0))
         self._setup_camera_and_ground()
         self.show_threats(
             self.runtime.scenario.world.threats if self.runtime.scenario.world else []

@@ -43,7 +43,7 @@ def test_map_json_cell_by_cell(grid_client: httpx.Client, started: str) -> None:
     d = grid_client.get(f"/api/v1/missions/{started}/map?layer=probability").json()
     assert (d["cells_x"], d["cells_y"], d["cell_size_m"]) == (20, 10, 500.0)
     expected = probability_grid(20, 10)
-    assert np.allclose(np.array(d["values"]), expected)
+    assert np.allclose(np.array(d["values"]), expected, rtol=0, atol=5e-6)  # 6 significant digits
     assert d["min"] == 0.0 and d["max"] == 1.0
     # row i is north cell i: the value grows northwards
     assert d["values"][19][0] > d["values"][0][0]

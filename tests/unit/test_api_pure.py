@@ -148,3 +148,47 @@ def test_flow_window_credit() -> None:
         assert f.window == 2 and f.acked == 7
 
     asyncio.run(go())
+
+
+def test_truth_log_tail_reads_the_last_whole_line(tmp_path) -> None:
+    import json
+
+    from gcs.api.truth import TruthLogTail
+
+    path = tmp_path / "truth.jsonl"
+    tail = TruthLogTail(path)
+    assert tail() == []  # no file yet
+    rows = [
+        {"header": True, "time_scale": 10.0, "target_ids": ["T1", "T2"]},
+        {"t_s": 0.0, "uav_pos_ned_m": [], "targets_ne_m": [[1.0, 2.0], [3.0, 4.0]]},
+        {"t_s": 1.0, "uav_pos_ned_m": [], "targets_ne_m": [[1.0, 2.0], [3.5, 4.0]]},
+    ]
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows) + '{"t_s": 2.0, "targ')
+    assert tail() == [
+        {"id": "T1", "pos_ne_m": [1.0, 2.0], "t_s": 1.0},
+        {"id": "T2", "pos_ne_m": [3.5, 4.0], "t_s": 1.0},
+    ]
+
+
+def test_grid_json_rounds_and_nulls() -> None:
+    import json
+
+    from gcs.api.routes_mission_data import grid_json
+
+    g = np.array([[0.123456789, np.nan], [-np.inf, 1e-9]])
+    assert json.loads(grid_json(g)) == [[0.123457, None], [None, 0.0]]
+    assert json.loads(grid_json(np.full((2, 2), np.nan))) == [[None, None], [None, None]]
+    assert json.loads(grid_json(np.array([[1234.5678, 2.0]]))) == [[1234.57, 2.0]]
+    assert json.loads(grid_json(np.zeros((1, 3)))) == [[0.0, 0.0, 0.0]]
+
+
+def test_update_text_is_the_documented_message() -> None:
+    import json
+
+    from gcs.api.stream import update_text
+
+    items = {"vehicle:0-1": json.dumps({"id": "0-1"}), "events": "[]"}
+    msg = json.loads(update_text(7, 12.34567, 3, items))
+    assert msg["type"] == "update" and msg["seq"] == 7 and msg["t_s"] == 12.346
+    assert msg["coalesced"] == 3 and msg["items"] == {"vehicle:0-1": {"id": "0-1"}, "events": []}
+    assert json.loads(update_text(1, 0.0, 0, {}))["items"] == {}
