@@ -2,7 +2,8 @@
 
 The control center must never see truth; the engine that scores a finished mission may.
 Every `period_s` of simulated time one line: {"t_s", "uav_pos_ned_m", "ugv_pos_ned_m",
-"targets_ne_m", "violations"}; the first line also names the targets.
+"uav_mode", "ugv_mode" (PX4 custom_mode words), "targets_ne_m", "violations"}; a first
+header line names the targets.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ class TruthLog:
         doc: dict[str, Any] = {"t_s": round(t_s, 4)}
         for kind, rt in self.runner.kinds.items():
             doc[f"{kind}_pos_ned_m"] = np.round(rt.fleet.position_ned_m(), 2).tolist()
+            doc[f"{kind}_mode"] = [int(m) for m in rt.fleet.mode]
         search = getattr(self.runner, "search", None)
         if search is not None:
             doc["targets_ne_m"] = np.round(search.world.target_positions_ne_m(), 2).tolist()
