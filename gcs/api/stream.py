@@ -102,6 +102,7 @@ class StreamHub:
         self._events_mark: tuple[int, int] = (0, 0)
         self._failures: set[str] = set()
         self._layer_names: dict[str, list[str]] = {}
+        self._mission_sig: dict[str, tuple] = {}
 
     # -- subscriptions -------------------------------------------------------------------------
     def subscribe(self) -> LatestBuffer:
@@ -181,7 +182,11 @@ class StreamHub:
             if m.id not in self._layer_names or (refresh and m is active):
                 names = self._guarded(f"layers {m.id}", lambda m=m: list(program_layers(m)))
                 self._layer_names[m.id] = names or []
-            self.publish(f"mission:{m.id}", mission_dict(m, self._layer_names[m.id]))
+            rec = m.record
+            sig = (rec.state, len(rec.history), rec.reason, tuple(self._layer_names[m.id]))
+            if self._mission_sig.get(m.id) != sig:  # rebuild a mission's payload only on change
+                self._mission_sig[m.id] = sig
+                self.publish(f"mission:{m.id}", mission_dict(m, self._layer_names[m.id]))
         self._publish_events()
         if active is None or active.program is None:
             return

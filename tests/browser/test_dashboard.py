@@ -8,6 +8,7 @@ unauthenticated POST, survive a GCS restart; screenshots go to tests/artifacts/.
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -113,6 +114,7 @@ def test_dashboard_fleet_mission_map_tracks(page, sim_gcs: LiveGcs) -> None:
     assert _js(page, "window.swarmgcs.state.stats.frames") > frames + 10
     # the stream keeps up with 16 vehicles at 10 Hz: ~10 msg/s, small lag, cheap handling
     stats = _js(page, "window.swarmgcs.state.stats")
+    (ARTIFACTS / "dashboard_stream_stats.json").write_text(json.dumps(stats, indent=1))
     assert 6.0 <= stats["ratePerS"] <= 14.0, stats
     assert stats["lagMs"] < 500 and stats["handleMsMax"] < 50, stats
     assert _js(page, "window.swarmgcs.state.vehicles.size") == 16
