@@ -162,6 +162,12 @@ class ControlCenter:
         host, _, port = rec.peer.rpartition(":")
         return host, int(port)
 
+    def vehicle_now(self, vid: VehicleId, at_s: float | None = None) -> float | None:
+        """A vehicle's clock now (or at our time at_s), from the time-sync offset estimate."""
+        now = self.clock.now_s() if at_s is None else at_s
+        off = self.timesync.offset_at(vid, now)
+        return None if off is None else now - off
+
     def send(self, vid: VehicleId, msg: MAVLinkMessage) -> bool:
         """Encode for the vehicle's peer codec and send; False if it is unknown."""
         addr = self.address_of(vid)

@@ -109,6 +109,11 @@ class FleetStore:
         """Register an event listener."""
         self._event_listeners.append(listener)
 
+    def off_event(self, listener: Callable[[FleetEvent], Any]) -> None:
+        """Unregister an event listener (no error if absent)."""
+        if listener in self._event_listeners:
+            self._event_listeners.remove(listener)
+
     # -- readers -----------------------------------------------------------------------------
     def snapshot(self) -> dict[VehicleId, VehicleState]:
         """Immutable states of every vehicle (cached per store version)."""

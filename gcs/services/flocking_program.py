@@ -78,7 +78,7 @@ class FlockingProgram:
         self.keeper: OffboardKeeper | None = None
         self.recorder = FlockingRecorder(self.cfg.d_m, self.cfg.range_m)
         self.origin = GeoOrigin(scenario.home.lat_deg, scenario.home.lon_deg, scenario.home.alt_m)
-        self.clock = MissionClock(cc.clock)
+        self.clock = MissionClock(cc)
         self._sink: MissionSink = NullSink()
         self._recovery: RecoveryInfo | None = None
         self._resumed = asyncio.Event()
@@ -115,13 +115,6 @@ class FlockingProgram:
         """Seconds of mission since the fleet was taken, pauses excluded."""
         return self.clock.now(now_s)
 
-    def _to_mission(self, vehicle_t_s: float, offset_s: float) -> float:
-        """Vehicle time -> mission time (offset = control-center time - vehicle time)."""
-        return self.clock.now(vehicle_t_s + offset_s)
-
-    def _to_vehicle(self, mission_t_s: float, offset_s: float) -> float:
-        """Mission time -> vehicle time (valid while not paused)."""
-        return self.clock.to_control_center(mission_t_s) - offset_s
 
     # -- fleet views -------------------------------------------------------------------------------
     def _usable(self, kind: VehicleKind) -> list[VehicleState]:
@@ -179,7 +172,7 @@ class FlockingProgram:
             if s.pos_received_s is not None and now - s.pos_received_s > stale_after:
                 self.skipped_stale += 1
                 continue
-            rows.append((s.id.numeric, s, self._to_mission(s.pos_time_s, s.clock_offset_s)))
+            rows.append((s.id.numeric, s, self.clock.vehicle_to_mission(s.id, s.pos_time_s)))
         return UgvStatus(
             ids=np.array([r[0] for r in rows], dtype=np.int64),
             pos_ne_m=np.array([r[1].pos_ned_m[:2] for r in rows], dtype=float).reshape(-1, 2),
@@ -198,7 +191,9 @@ class FlockingProgram:
             if s is None or s.clock_offset_s is None:
                 continue
             acc = plan.acc_ne_m_s2[row, :n]
-            t0_vehicle = self._to_vehicle(plan.t0_s, s.clock_offset_s)
+            t0_vehicle = self.clock.mission_to_vehicle(s.id, plan.t0_s)
+            if t0_vehicle is None:
+                continue
             msg = mav.MAVLink_swarm_accel_sequence_message(
                 s.id.sysid,
                 1,
@@ -216,7 +211,10 @@ class FlockingProgram:
         for s in uavs:
             if s.clock_offset_s is None:
                 continue
-            stamp_ms = max(0, round(self._to_vehicle(c.stamp_s, s.clock_offset_s) * 1000))
+            stamp_v = self.clock.mission_to_vehicle(s.id, c.stamp_s)
+            if stamp_v is None:
+                continue
+            stamp_ms = max(0, round(stamp_v * 1000))
             self.cc.send(
                 s.id,
                 mav.MAVLink_follow_target_message(
@@ -256,11 +254,11 @@ class FlockingProgram:
             "gcs.swarm.flocking_controller:FlockingController", *self._planner_args
         )
         await self.planner.ready()  # spawn + imports take seconds: not on mission time
-        ugvs, uavs, status = await self._fresh_fleet()
         if self._recovery is not None:
-            self.clock.recover(self._recovery)
+            self.clock.recover(self._recovery, ugv_ids + uav_ids)
         else:
-            self.clock.start()
+            self.clock.start(ugv_ids + uav_ids)
+        ugvs, uavs, status = await self._fresh_fleet()
         first = await self.planner.call("plan_ugvs", self.mission_time(), status)
         self.last_plan = first
         self._send_plan(first, {s.id.numeric: s for s in ugvs}, uavs)
@@ -303,6 +301,7 @@ class FlockingProgram:
                 with contextlib.suppress(asyncio.CancelledError, Exception):
                     await t
             self.planner.close()
+            self.clock.close()
         return f"flew {self.scenario.duration_s:g} s of mission time"
 
     async def _plan_loop(self) -> None:

@@ -96,7 +96,7 @@ class SearchProgram:
         self.planner: PlannerProcess | None = None
         self.report: SearchReport | None = None
         self.keeper: OffboardKeeper | None = None
-        self.clock = MissionClock(cc.clock)
+        self.clock = MissionClock(cc)
         self._sink: MissionSink = NullSink()
         self._recovery: RecoveryInfo | None = None
         self._resumed = asyncio.Event()
@@ -156,7 +156,7 @@ class SearchProgram:
         bits = np.unpackbits(np.asarray(msg.detected, dtype=np.uint8), bitorder="little")
         detected = bits[:count].astype(bool)
         vehicle_t = msg.time_usec / 1e6
-        t = self.mission_time(vehicle_t + rec.clock_offset_s)
+        t = self.clock.vehicle_to_mission(vid, vehicle_t)
         if self.planner is None:
             return
         pos = (float(msg.pos_n), float(msg.pos_e))
@@ -226,6 +226,7 @@ class SearchProgram:
         finally:
             self._untap()
             self.planner.close()
+            self.clock.close()
 
     async def _fly(self, ids: list[VehicleId]) -> str:
         assert self.planner is not None
@@ -233,10 +234,10 @@ class SearchProgram:
             for vehicle, t, pos, cells, detected in self._recovery.observations:
                 self.planner.cast("ingest", vehicle, t, pos, cells, detected)
             self.observations = len(self._recovery.observations)
-            self.clock.recover(self._recovery)
+            self.clock.recover(self._recovery, ids)
             self._absorb(await self.planner.call("report", self.mission_time()), record=False)
         else:
-            self.clock.start()
+            self.clock.start(ids)
         uavs = self._uavs()
         await self._decide(uavs)
         self._guide(uavs)
