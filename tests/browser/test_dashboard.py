@@ -127,6 +127,13 @@ def test_dashboard_fleet_mission_map_tracks(page, sim_gcs: LiveGcs) -> None:
     )
     time.sleep(1.0)
     page.screenshot(path=str(ARTIFACTS / "dashboard_flocking.png"))
+    # zoom to the UGV flock and its virtual leader
+    page.select_option("#view-select", "ugv")
+    wait_js(page, "window.swarmgcs.state.view && window.swarmgcs.state.view.mode === 'ugv'")
+    view = _js(page, "window.swarmgcs.state.view")
+    assert max(view["n1"] - view["n0"], view["e1"] - view["e0"]) < 1500.0  # UGVs only, not UAVs
+    time.sleep(1.0)
+    page.screenshot(path=str(ARTIFACTS / "dashboard_flocking_ugv.png"))
     page.click("#btn-abort")
     wait_js(page, "document.querySelector('#mission-state').textContent === 'aborted'")
 
