@@ -168,7 +168,7 @@ def test_viser_view_renders_the_fleet(page, sim_gcs: LiveGcs) -> None:
     assert {k.value for k in scene._fleet} == {"uav", "ugv"}  # one batched node per marker mesh
     page.goto(sim_gcs.viser_url)
     page.wait_for_selector("canvas", timeout=30000)
-    time.sleep(8.0)  # software WebGL: let a few frames render
+    time.sleep(5.0)  # software WebGL: let a few frames render
     shot = ARTIFACTS / "viser_heterogeneous.png"
     page.screenshot(path=str(shot))
     from PIL import Image

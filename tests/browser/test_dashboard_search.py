@@ -96,5 +96,5 @@ def test_viser_shows_search_map_and_threats(page, search_gcs: LiveGcs) -> None:
     assert names == ["/threats/Bw1", "/threats/Fd1", "/threats/M1"]
     page.goto(search_gcs.viser_url)
     page.wait_for_selector("canvas", timeout=30000)
-    time.sleep(8.0)
+    time.sleep(5.0)
     page.screenshot(path=str(ARTIFACTS / "viser_search.png"))
