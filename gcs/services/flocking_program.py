@@ -88,6 +88,9 @@ class FlockingProgram:
         self.sequence_len = min(self.cfg.sequence_length, MAX_SEQUENCE)
         self.skipped_stale = 0
         self.plan_lateness_s: list[float] = []  # mission time at issue minus the period boundary
+        # the plan each rover reports executing (SWARM_SEQUENCE_STATUS): its downlink delay
+        self._active_plan: dict[VehicleId, int] = {}
+        self._untap = cc.ingest.tap("SWARM_SEQUENCE_STATUS", self._on_sequence_status)
         self.tracks: dict[str, list[Any]] = {
             "t_s": [],
             "ugv_pos_ne_m": [],
@@ -114,7 +117,6 @@ class FlockingProgram:
     def mission_time(self, now_s: float | None = None) -> float:
         """Seconds of mission since the fleet was taken, pauses excluded."""
         return self.clock.now(now_s)
-
 
     # -- fleet views -------------------------------------------------------------------------------
     def _usable(self, kind: VehicleKind) -> list[VehicleState]:
@@ -149,6 +151,9 @@ class FlockingProgram:
                 return ugvs, uavs
             await asyncio.sleep(0.05)
 
+    def _on_sequence_status(self, vid: VehicleId, msg: mav.MAVLink_message) -> None:
+        self._active_plan[vid] = int(msg.plan_id)
+
     async def _fresh_fleet(
         self, timeout_s: float = 30.0
     ) -> tuple[list[VehicleState], list[VehicleState], UgvStatus]:
@@ -178,6 +183,9 @@ class FlockingProgram:
             pos_ne_m=np.array([r[1].pos_ned_m[:2] for r in rows], dtype=float).reshape(-1, 2),
             vel_ne_m_s=np.array([r[1].vel_ned_m_s[:2] for r in rows], dtype=float).reshape(-1, 2),
             stamp_s=np.array([r[2] for r in rows], dtype=float),
+            active_plan_id=np.array(
+                [self._active_plan.get(r[1].id, 0) for r in rows], dtype=np.int64
+            ),
         )
 
     # -- commands ----------------------------------------------------------------------------------
@@ -302,6 +310,7 @@ class FlockingProgram:
                     await t
             self.planner.close()
             self.clock.close()
+            self._untap()
         return f"flew {self.scenario.duration_s:g} s of mission time"
 
     async def _plan_loop(self) -> None:
