@@ -16,6 +16,8 @@ import sys
 import time
 from pathlib import Path
 
+from gcs.api.serve import attach_faces
+from gcs.api.truth import TruthLogTail
 from gcs.cliutil import host_port, setup_logging
 from gcs.config import load_scenario
 from gcs.config.loader import resolve_scenario_path
@@ -27,7 +29,7 @@ from gcs.services.runtime import GcsRuntime, RuntimeOptions
 
 log = logging.getLogger("swarmgcs.demo")
 
-DEFAULT_SCENARIO = "heterogeneous"
+DEFAULT_SCENARIO = "search"
 
 
 def add_demo_arguments(p: argparse.ArgumentParser) -> None:
@@ -46,7 +48,15 @@ def add_demo_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--viser-port", type=int, default=8081)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
     p.add_argument("--exit-after-mission", action="store_true", help="stop when the mission ends")
-    p.add_argument("--log-dir", type=Path, default=Path("runs/demo"), help="fleet log directory")
+    p.add_argument(
+        "--log-dir", type=Path, default=Path("runs/demo"), help="fleet log and truth directory"
+    )
+    p.add_argument(
+        "--data-dir",
+        default=None,
+        metavar="DIR",
+        help="mission database and .tlogs (default: none)",
+    )
     p.add_argument("--log-level", default="WARNING")
 
 
@@ -83,15 +93,25 @@ async def serve_demo(args: argparse.Namespace) -> int:
     source = resolve_scenario_path(args.scenario)
     stop = asyncio.Event()
     install_stop_signals(stop)
-    options = RuntimeOptions(listen=args.listen, http=args.http, viser_port=args.viser_port)
+    options = RuntimeOptions(
+        listen=args.listen, http=args.http, viser_port=args.viser_port, data_dir=args.data_dir
+    )
     tty = sys.stdout.isatty()
     started = time.monotonic()
     async with GcsRuntime(scenario, options) as rt:
-        urls = await _attach_faces(rt, options)
+        urls = await attach_faces(rt, options)
         port = rt.cc.addresses[0][1]
+        truth_path = args.log_dir / "truth.jsonl"
         fleet = FleetProcess(
-            source, ("127.0.0.1", port), overrides=overrides, log_path=args.log_dir / "sim.log"
+            source,
+            ("127.0.0.1", port),
+            overrides=overrides,
+            log_path=args.log_dir / "sim.log",
+            extra_args=["--truth-log", str(truth_path)],
         ).start()
+        # the dashboard's "true targets" overlay (shown only when the operator asks); the
+        # control center's planners never read it
+        rt.truth = TruthLogTail(truth_path)
         print(f"swarmgcs demo: {scenario.name} ({scenario.description})")
         print(
             f"  fleet:          {scenario.uav.count} UAVs + {scenario.ugv.count} UGVs -> udp://127.0.0.1:{port}"
@@ -131,15 +151,6 @@ async def serve_demo(args: argparse.Namespace) -> int:
             fleet.stop()
             print("swarmgcs demo: stopped", flush=True)
     return 0
-
-
-async def _attach_faces(rt: GcsRuntime, options: RuntimeOptions) -> dict[str, str]:
-    """Start the API/dashboard and the 3D view if this build has them; their URLs."""
-    try:
-        from gcs.api.serve import attach_faces
-    except ImportError:
-        return {}
-    return await attach_faces(rt, options)
 
 
 def run_demo(args: argparse.Namespace) -> int:
