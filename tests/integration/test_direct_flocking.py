@@ -76,7 +76,6 @@ def test_deterministic_for_a_seed() -> None:
     assert a.series["tracks"]["ugv_pos_ne_m"][0] != c.series["tracks"]["ugv_pos_ne_m"][0]
 
 
-@pytest.mark.slow
 def test_paper_scenario_median_convergence_within_15_s() -> None:
     sc = load_scenario("heterogeneous", UGV_ONLY)
     times = []
@@ -86,7 +85,6 @@ def test_paper_scenario_median_convergence_within_15_s() -> None:
     assert np.median(times) <= 15.0, times
 
 
-@pytest.mark.slow
 def test_hundred_ugvs_converge_within_30_s_without_close_pairs() -> None:
     radius = 40.0 * math.sqrt(100 / 10)  # the paper's density
     sc = load_scenario(
@@ -100,7 +98,6 @@ def test_hundred_ugvs_converge_within_30_s_without_close_pairs() -> None:
     assert dmin[t >= ct].min() >= 0.5 * sc.flocking.d_m
 
 
-@pytest.mark.slow
 def test_delay_compensation_keeps_the_flock_converged() -> None:
     on = load_scenario("heterogeneous", [*UGV_ONLY, "network.delay_s=2.0"])
     off = load_scenario(
