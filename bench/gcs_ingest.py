@@ -43,7 +43,7 @@ def _gcs_main(conn: mp.connection.Connection) -> None:
     from gcs.services.control_center import ControlCenter
 
     async def run() -> None:
-        sc = load_scenario("heterogeneous")
+        sc = load_scenario("heterogeneous", ["link.signing.enabled=false"])
         cc = ControlCenter(sc, listen=("127.0.0.1", 0))
         cc.telemetry_requests = []  # the sender does not answer commands; keep the path pure
         await cc.start()
@@ -161,7 +161,8 @@ def main() -> None:
             f"{r.rate_msg_s:14,.0f} {r.sent:9d} {r.ingested:9d} {r.loss:8.2%} "
             f"{r.per_core_msg_s:10,.0f}"
         )
-    print(f"GCS ingests {max_lossless_rate(results):,.0f} telemetry msg/s without loss (target >= 50,000)")
+    best = max_lossless_rate(results)
+    print(f"GCS ingests {best:,.0f} telemetry msg/s without loss (target >= 50,000)")
 
 
 if __name__ == "__main__":

@@ -24,6 +24,21 @@ def free_tcp_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.fixture(scope="session", autouse=True)
+def hermetic_home(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A private HOME for the session: the signing key and the API token the shipped scenarios
+    create under ~/.config/swarmgcs go there (child processes inherit it), not into the
+    user's real home."""
+    import os
+
+    home = tmp_path_factory.mktemp("home")
+    old = os.environ.get("HOME")
+    os.environ["HOME"] = str(home)
+    yield home
+    if old is not None:
+        os.environ["HOME"] = old
+
+
 @pytest.fixture
 def artifacts_dir() -> Path:
     """Where tests leave files worth looking at (screenshots, figures, results)."""

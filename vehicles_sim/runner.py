@@ -38,7 +38,7 @@ from vehicles_sim.framing import VectorPacker
 from vehicles_sim.netem import DOWNLINK_DIRECTION, UPLINK_DIRECTION, DelayQueue, Netem
 from vehicles_sim.params import UAV_PARAMS, UGV_PARAMS, ParamSpec
 from vehicles_sim.search_obs import SearchObserver
-from vehicles_sim.spawn import initial_states
+from vehicles_sim.spawn import initial_states, seeded
 from vehicles_sim.telemetry import KindContext, Stream, stream_defs
 
 Address = tuple[str, int]
@@ -167,7 +167,7 @@ class SimRunner:
         rng = np.random.default_rng(self.seed)
         fastest = max(sc.sim.telemetry_hz, sc.sim.heartbeat_hz)
         if sc.uav.count:
-            st = initial_states(sc.uav.spawn, sc.uav.count)
+            st = initial_states(seeded(sc.uav.spawn, self.seed), sc.uav.count)
             timeout = 5.0
             if sc.flocking is not None:
                 timeout = max(5.0, 2.0 * sc.flocking.n_tau * sc.flocking.period_s)
@@ -182,7 +182,7 @@ class SimRunner:
             fleet.failsafe_action[:] = 1 if sc.link.uav_failsafe_action == "rtl" else 0  # type: ignore[attr-defined]
             self._add_kind("uav", fleet, mavlink.MAV_TYPE_FIXED_WING, UAV_PARAMS, rng, fastest)
         if sc.ugv.count:
-            st = initial_states(sc.ugv.spawn, sc.ugv.count)
+            st = initial_states(seeded(sc.ugv.spawn, self.seed), sc.ugv.count)
             n_tau = sc.flocking.n_tau if sc.flocking is not None else 3
             fleet = UgvFleet(
                 st.pos_ned_m[:, :2],

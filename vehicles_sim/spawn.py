@@ -56,6 +56,23 @@ def _disc(spawn: RandomSpawn, count: int, rng: np.random.Generator) -> np.ndarra
     return np.array(pts).reshape(count, 2)
 
 
+def spawn_seed(spawn_seed_value: int, run_seed: int) -> int:
+    """The seed a random spawn is drawn with in a run: (spawn.seed, run seed) mixed.
+
+    So Monte Carlo run seeds vary the start as well as the run's other streams; the simulator
+    and the direct engine apply the same mix, so both engines start the same fleet.
+    """
+    ss = np.random.SeedSequence([int(spawn_seed_value) % 2**32, int(run_seed) % 2**32])
+    return int(ss.generate_state(1)[0] & 0x7FFFFFFF)
+
+
+def seeded(spawn: Spawn, run_seed: int) -> Spawn:
+    """The spawn model a run with run_seed draws (random spawns get the mixed seed)."""
+    if isinstance(spawn, RandomSpawn):
+        return spawn.model_copy(update={"seed": spawn_seed(spawn.seed, run_seed)})
+    return spawn
+
+
 def initial_states(spawn: Spawn, count: int) -> SpawnStates:
     """The initial states of `count` vehicles under a spawn model."""
     if isinstance(spawn, ExplicitSpawn):

@@ -25,15 +25,14 @@ from numpy.typing import NDArray
 
 from gcs.config.network import LinkImpairment
 from gcs.config.scenario import Scenario
-from gcs.config.vehicles import RandomSpawn
 from gcs.engines.results import write_results
 from gcs.swarm.delay_buffers import CentreBuffer, FleetInputBuffer, UgvCentre, UgvStatus
 from gcs.swarm.flocking_controller import MAX_SEQUENCE, FlockingController, UavStates
 from gcs.swarm.flocking_metrics import FlockingRecorder
 from vehicles_sim.autopilot import velocity_vector_control
 from vehicles_sim.dynamics import UavParams, step_uav, step_ugv
-from vehicles_sim.spawn import Spawn
 from vehicles_sim.spawn import initial_states as sim_initial_states
+from vehicles_sim.spawn import seeded
 
 Array = NDArray[np.float64]
 
@@ -72,30 +71,14 @@ class _Link:
         return t_s + self.imp.delay_s
 
 
-def spawn_seed(spawn_seed_value: int, run_seed: int) -> int:
-    """The seed a random spawn is drawn with in a run: (spawn.seed, run seed) mixed.
-
-    So Monte Carlo run seeds vary the start as well as the run's other streams. The simulator
-    draws the same spawn when it applies this mix (vehicles_sim.spawn samples the layout).
-    """
-    ss = np.random.SeedSequence([int(spawn_seed_value) % 2**32, int(run_seed) % 2**32])
-    return int(ss.generate_state(1)[0] & 0x7FFFFFFF)
-
-
-def _seeded(spawn: Spawn, run_seed: int) -> Spawn:
-    if isinstance(spawn, RandomSpawn):
-        return spawn.model_copy(update={"seed": spawn_seed(spawn.seed, run_seed)})
-    return spawn
-
-
 def initial_states(scenario: Scenario, seed: int) -> tuple[Array, Array, Array]:
     """UGV positions (N, 2), velocities (N, 2) and UAV states (M, 6) for a run.
 
     Drawn by the simulator's own spawn sampler; random spawns use `spawn_seed(spawn.seed,
     seed)`. UAV speeds are kept inside the airframe's [v_min, v_max].
     """
-    ugv = sim_initial_states(_seeded(scenario.ugv.spawn, seed), scenario.ugv.count)
-    uav = sim_initial_states(_seeded(scenario.uav.spawn, seed), scenario.uav.count)
+    ugv = sim_initial_states(seeded(scenario.ugv.spawn, seed), scenario.ugv.count)
+    uav = sim_initial_states(seeded(scenario.uav.spawn, seed), scenario.uav.count)
     af = scenario.uav.airframe
     uav_state = uav.uav_state() if scenario.uav.count else np.zeros((0, 6))
     if len(uav_state):

@@ -56,10 +56,19 @@ def load_or_create_key(path: str | Path) -> bytes:
     """Read a 32-byte signing key (mode must be 0600); create one with 0600 if missing."""
     key_path = Path(path).expanduser()
     if not key_path.exists():
-        key_path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(key_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        # Two processes (control center and fleet) may start together: write a private temp
+        # file, then link it into place; whoever loses the race reads the winner's key.
+        key_path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
+        tmp = key_path.with_name(f".{key_path.name}.{os.getpid()}.tmp")
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
         with os.fdopen(fd, "wb") as fh:
             fh.write(os.urandom(32))
+        try:
+            os.link(tmp, key_path)
+        except FileExistsError:
+            pass
+        finally:
+            tmp.unlink()
     mode = stat.S_IMODE(key_path.stat().st_mode)
     if mode & 0o077:
         raise PermissionError(f"signing key {key_path} has mode {oct(mode)}; it must be 0600")

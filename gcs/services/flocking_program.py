@@ -44,6 +44,7 @@ log = logging.getLogger(__name__)
 VELOCITY_MASK = 3527  # SET_POSITION_TARGET_LOCAL_NED: velocity only (DESIGN.md section 3)
 MAX_SEQUENCE = 8  # SWARM_ACCEL_SEQUENCE carries up to 8 elements
 FOLLOW_POS_VEL = 3  # FOLLOW_TARGET.est_capabilities: position | velocity
+UNCOMPENSATED_HOLD_MS = 60_000  # element 0 stays valid until replaced
 
 
 def uav_state_row(s: VehicleState) -> list[float]:
@@ -194,6 +195,10 @@ class FlockingProgram:
     ) -> None:
         n = self.sequence_len
         dt_ms = round(plan.dt_s * 1000)
+        if not self.cfg.delay_compensation:
+            # The uncompensated baseline (6.2.5 without buffers): each rover applies element 0
+            # of the newest plan it has, for as long as no newer one arrives.
+            n, dt_ms = 1, UNCOMPENSATED_HOLD_MS
         for row, uid in enumerate(plan.ids.tolist()):
             s = ugvs.get(int(uid))
             if s is None or s.clock_offset_s is None:

@@ -40,8 +40,10 @@ class LiveGcs:
         udp_port: int = 0,
         http_port: int = 0,
     ) -> None:
+        # the API tests drive the control center with raw peers that do not sign
+        unsigned = [*overrides, "link.signing.enabled=false"]
         self.scenario = (
-            scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
+            scenario if isinstance(scenario, Scenario) else load_scenario(scenario, unsigned)
         )
         self.viser = viser
         self.token = token

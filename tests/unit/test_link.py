@@ -75,7 +75,10 @@ def test_links_needed() -> None:
 
 
 def _scenario(time_scale: float = 10.0):
-    return load_scenario("heterogeneous", [f"time_scale={time_scale}"])
+    # these tests exercise the link with a raw peer that does not sign (signing: see above)
+    return load_scenario(
+        "heterogeneous", [f"time_scale={time_scale}", "link.signing.enabled=false"]
+    )
 
 
 async def _wait_for(pred, timeout: float = 3.0) -> None:

@@ -30,7 +30,10 @@ def test_state_machine_table() -> None:
 
 @pytest.mark.anyio
 async def test_manager_lifecycle_with_hold_program() -> None:
-    scenario = load_scenario("heterogeneous", ['mission="none"', "time_scale=50", "duration_s=5"])
+    scenario = load_scenario(
+        "heterogeneous",
+        ['mission="none"', "time_scale=50", "duration_s=5", "link.signing.enabled=false"],
+    )
     async with ControlCenter(scenario, listen=("127.0.0.1", 0)) as cc:
         seen: list[str] = []
         mm = MissionManager(cc, on_transition=lambda m: seen.append(m.record.state.value))
