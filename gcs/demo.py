@@ -30,6 +30,7 @@ from gcs.services.runtime import GcsRuntime, RuntimeOptions
 log = logging.getLogger("swarmgcs.demo")
 
 DEFAULT_SCENARIO = "search"
+DEMO_TIME_SCALE = 10.0
 
 
 def add_demo_arguments(p: argparse.ArgumentParser) -> None:
