@@ -10,6 +10,7 @@ errata fixed but no completion term: the prototype's configuration), lawnmower, 
 
     python bench/search_compare.py [--runs 20] [--duration 4800] [--workers 2]
         [--flight kinematic|3dof] [--planners de lawnmower greedy random de-plain] [--out FILE]
+        [--set search.KEY=VALUE ...]
 """
 
 from __future__ import annotations
@@ -49,10 +50,10 @@ def _overrides(planner: str) -> dict[str, Any]:
     return {"planner": planner}
 
 
-def one_run(job: tuple[str, int, str, float, str]) -> dict[str, Any]:
+def one_run(job: tuple[str, int, str, float, str, tuple[str, ...]]) -> dict[str, Any]:
     """Run one planner on one randomized world; returns its metrics."""
-    prior, seed, planner, duration, flight = job
-    base = load_scenario("search")
+    prior, seed, planner, duration, flight, sets = job
+    base = load_scenario("search", list(sets))
     sc = randomized_search_scenario(base, prior, seed)  # type: ignore[arg-type]
     assert sc.search is not None
     sc = sc.model_copy(update={"search": sc.search.model_copy(update=_overrides(planner))})
@@ -119,7 +120,7 @@ def tables(rows: list[dict[str, Any]], planners: list[str]) -> str:
                 vals = np.array([r[key] for r in sub if r["planner"] == p])
                 cells.append(_fmt(*ci95(vals), len(vals)))
             out.append(f"| {label} | " + " | ".join(cells) + " |")
-        if "de" in planners:
+        if "de" in planners and len(planners) > 1:
             out.append(f"\nPaired differences, de minus baseline ({prior} prior):\n")
             others = [p for p in planners if p != "de"]
             out.append("| metric | " + " | ".join(f"de - {p}" for p in others) + " |")
@@ -147,9 +148,12 @@ def main() -> None:
     ap.add_argument("--planners", nargs="+", default=list(PLANNERS), choices=PLANNERS)
     ap.add_argument("--priors", nargs="+", default=["informative", "uniform"])
     ap.add_argument("--out", type=Path, default=None, help="also write the rows as JSON here")
+    ap.add_argument(
+        "--set", action="append", default=[], help="scenario override, e.g. search.w1=2"
+    )
     args = ap.parse_args()
     jobs = [
-        (prior, seed, planner, args.duration, args.flight)
+        (prior, seed, planner, args.duration, args.flight, tuple(args.set))
         for prior in args.priors
         for seed in range(args.runs)
         for planner in args.planners

@@ -91,7 +91,9 @@ class SearchConfig(StrictModel):
     cruise_speed_m_s: float | None = Field(None, gt=0.0)
     altitude_m: float | None = Field(None, gt=0.0)
     altitude_layer_m: float = Field(50.0, ge=0.0)
-    # objective weights (6.42) and our additions (coverage completion, terminal value, turns)
+    # objective weights (6.42) and our additions: coverage (w_cov, w_edge), value-to-go
+    # (w_term), sweep reference (w_track), turn cost; completion and pursue_* select and tune
+    # the guidance of gcs/swarm/search_guidance.py
     w1: float = Field(1.0, ge=0.0)
     w2: float = Field(1.0, ge=0.0)
     w3: float = Field(0.02, ge=0.0)
@@ -104,6 +106,8 @@ class SearchConfig(StrictModel):
     pursue_range_m: float = Field(20000.0, gt=0.0)
     pursue_min_value: float = Field(0.05, ge=0.0)
     pursue_max_s: float = Field(1200.0, gt=0.0)
+    pursue_eta_s: float = Field(1800.0, ge=0.0)
+    lane_mass_weight: float = Field(1.0, ge=0.0)
     alpha_c: float = Field(1.0, ge=0.0)
     r0: float = Field(1.0, gt=0.0)
     turn_cost_s_per_rad: float = Field(10.0, ge=0.0)

@@ -93,6 +93,8 @@ def run_direct_search(
     ids = [scenario.uav.sysid_base + k for k in range(scenario.uav.count)]
     params = UavParams.from_airframes([scenario.uav.airframe] * len(ids))
     dt = 1.0 / physics_hz
+    # endurance t_max (6.3.1.1): past it the UAVs stop searching (they would be heading home)
+    endurance_s = scenario.uav.airframe.endurance_s or math.inf
     obs_period = 1.0 / wcfg.sensor.rate_hz
     n_steps = round(duration / dt)
     next_decision = next_obs = next_sample = 0.0
@@ -100,9 +102,12 @@ def run_direct_search(
     inside = np.zeros(len(ids), dtype=bool)
     path_m = 0.0
     detections_total = 0
+    track_t: list[float] = []
+    track_pos: list[list[list[float]]] = []
     for step in range(n_steps + 1):
         t = step * dt
-        if t >= next_obs - 1e-9:
+        flying = t < endurance_s
+        if t >= next_obs - 1e-9 and flying:
             looks = world.observe_many(state[:, NORTH : DOWN + 1], t)
             for k, uid in enumerate(ids):
                 cells, det = looks[k]
@@ -114,10 +119,12 @@ def run_direct_search(
             next_obs += obs_period
         if t >= next_sample - 1e-9:
             metrics.sample(t, ctrl.entropy_bits())
+            track_t.append(t)
+            track_pos.append(state[:, NORTH : DOWN + 1].round(1).tolist())
             next_sample += SAMPLE_PERIOD_S
         if step == n_steps:
             break
-        if t >= next_decision - 1e-9:
+        if t >= next_decision - 1e-9 and flying:
             states = {
                 uid: UavSearchState(
                     (float(state[k, NORTH]), float(state[k, EAST])),
@@ -154,7 +161,8 @@ def run_direct_search(
             metrics.on_violation()
         inside = now_inside
     summary = metrics.summary(path_m, ctrl.decision_ms)
-    series = dict(metrics.series)
+    series: dict[str, Any] = dict(metrics.series)
+    series["tracks"] = {"t_s": track_t, "uav_ids": ids, "uav_pos_ned_m": track_pos}
     extra = {
         "t_95_coverage_s": metrics.time_to_coverage(0.95),
         "planner": scfg.planner,

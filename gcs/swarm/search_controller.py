@@ -101,6 +101,12 @@ class SearchController:
         self.speed_m_s = search_speed_m_s(search_cfg, uav)
         self.turn_radius_m = search_turn_radius_m(search_cfg, uav)
         base_alt = search_cfg.altitude_m or uav.airframe.cruise_alt_m
+        top = base_alt + max(uav.count - 1, 0) * search_cfg.altitude_layer_m
+        if top > uav.airframe.max_alt_m:
+            raise ValueError(
+                f"search.altitude_m: the highest search layer ({top} m) is above "
+                f"uav.airframe.max_alt_m ({uav.airframe.max_alt_m} m)"
+            )
         self.base_altitude_m = base_alt
         self.raster = ForbiddenRaster.build(
             area,

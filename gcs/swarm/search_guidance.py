@@ -2,27 +2,28 @@
 
 This closes the two gaps the first prototype left (DESIGN.md section 6): slivers (95% coverage
 in 91 min against a lawnmower's 65 min) and no edge over a greedy planner on targets. A
-10 km horizon cannot see either the shape of the uncovered remainder or a prior target 20 km
-away, so each UAV gets one of three roles every decision (search.completion = "sweep"):
-- pursue: an unfound prior target (a TargetBelief) is worth the trip. Value of target l to UAV i
-  is max over 4 km blocks of (reward left in the block - beta * distance), beta = w1 /
-  pursue_range_m; targets go to UAVs by a Hungarian assignment, at most one each, sticky, and a
-  UAV that has chased one target for pursue_max_s gives it up. The plan's end is scored by that
-  value-to-go.
-- sweep: otherwise the UAV follows its strip's lawnmower route (search_sweep) from the first
-  route point whose footprint is not yet fully observed, skipping (by a Dubins shortcut) what
-  other UAVs or detours already covered. The DE objective gets the route's next p points as a
-  soft reference (w_track), the seed that follows it exactly, and keeps its own rewards, so
-  it can still bend for a probable target near the lane.
-- free: the UAV's strip is done. If another UAV still has more than steal_min_m of undone
-  route, the free UAV takes the far half of it (joined by a Dubins path) and sweeps again;
-  otherwise it scores value-to-go over every uncovered cell no route will cover.
+10 km horizon sees neither the shape of the uncovered remainder nor a prior target 20 km away,
+so each UAV gets one of three roles every decision (search.completion = "sweep"):
+- sweep: the UAV follows its strip's lawnmower route (search_sweep), whose lane order puts the
+  lanes holding prior target mass first, from the first route point whose footprint is not yet
+  fully observed, skipping (by a Dubins shortcut) what other UAVs or detours already covered.
+  The DE objective gets the turns that follow the route (pure pursuit) as a seed and their
+  track points as a soft reference (w_track); it keeps its own rewards, so it can still bend
+  for a probable target near the lane.
+- pursue: an unfound prior target is worth a trip and no route reaches it within pursue_eta_s.
+  Value of target l to UAV i is max over 4 km blocks of (reward left in the block - beta *
+  distance), beta = w1 / pursue_range_m; targets go to UAVs by a Hungarian assignment, one
+  each, sticky; a UAV that has chased one target for pursue_max_s gives it up. The plan's end
+  is scored by that value-to-go.
+- free: the UAV's strip is done. If another UAV still has a long undone route, the free UAV
+  takes the share of it that makes both finish together (when that saves minutes); otherwise
+  it scores value-to-go over every uncovered cell no route will cover.
 Cells the remaining routes will cover are "planned": they carry no coverage reward now (the
 controller zeroes it), so a sweeping UAV is not tempted to shift its lane by a cell toward the
 next lane (which would leave a sliver behind it), while orphans (zone shadows, missed edges)
 stay worth a detour for anyone.
 search.completion = "value" uses only the value-to-go (own strip for coverage, nearest UAV for
-targets), and "none" neither: the chapter's plain RHC, kept for comparisons.
+targets), and "none" neither: the chapter's plain RHC with the errata fixed, for comparisons.
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ class _Uav:
     route: Route | None = None
     route_s: Array | None = None
     route_cells: Array | None = None
+    route_pts: Array | None = None
     cursor_m: float = 0.0
     mode: str = "sweep"
     target: int | None = None
@@ -107,6 +109,7 @@ class SearchGuidance:
     def _set_route(self, u: _Uav, route: Route) -> None:
         u.route = route
         u.route_s, u.route_cells = route_footprints(route, self.area, 0.5 * self.diameter_m)
+        u.route_pts = route.at(u.route_s)[0]
         u.cursor_m = 0.0
 
     def _sweep_refs(
@@ -138,12 +141,13 @@ class SearchGuidance:
         return tracking_seed(u.route, s, pos, pose[2], step_m, self.cfg.horizon_points, dpsi_max)
 
     def _steal(self, thief: int, pose: tuple[float, float, float], done: NDArray[np.bool_]) -> bool:
-        """Give the free UAV `thief` the far half of another UAV's undone route, if it pays.
+        """Give the free UAV `thief` the far part of another UAV's undone route, if it pays.
 
-        It pays when the half handed over is longer than twice the thief's trip to it (the
-        donor finishes that much sooner, the thief spends the trip) and above steal_min_m.
+        With rem metres left for the donor and a trip of d to the hand-over point, a share
+        f = (rem - d) / (2 rem) makes both finish together, (rem - d) / 2 sooner than the donor
+        alone; the best donor must save at least steal_min_m / 4 (a few minutes).
         """
-        best, best_gain = None, 0.0
+        best, best_gain = None, 0.25 * _STEAL_MIN_M
         here = np.array(pose[:2])
         for j, v in enumerate(self.uavs):
             if j == thief or v.route is None or v.route_s is None or v.route_cells is None:
@@ -151,9 +155,15 @@ class SearchGuidance:
             last = last_undone(v.route_s, v.route_cells, done)
             if last is None or last - v.cursor_m < _STEAL_MIN_M:
                 continue
-            split = v.cursor_m + 0.5 * (last - v.cursor_m)
-            trip = float(np.linalg.norm(v.route.at(np.array([split]))[0][0] - here))
-            gain = 0.5 * (last - v.cursor_m) - 2.0 * trip
+            rem = last - v.cursor_m
+            # the trip to a point about half-way along (refined once with its own distance)
+            mid = v.cursor_m + 0.5 * rem
+            trip = float(np.linalg.norm(v.route.at(np.array([mid]))[0][0] - here))
+            share = (rem - trip) / (2.0 * rem)
+            if share <= 0.05:
+                continue
+            split = v.cursor_m + (1.0 - share) * rem
+            gain = 0.5 * (rem - trip)
             if gain > best_gain:
                 best, best_gain = (j, split), gain
         if best is None:
@@ -168,8 +178,26 @@ class SearchGuidance:
         return True
 
     # -- pursuit --------------------------------------------------------------------------
-    def _assign(self, smap: SearchMap, pos: Array, dt_s: float) -> None:
-        """Give unfound prior targets to the UAVs for which they are worth the trip."""
+    def _route_eta_s(self, point_ne_m: Array, speed_m_s: float) -> float:
+        """How soon some UAV's remaining route passes over a point (inf: never)."""
+        best = np.inf
+        reach2 = (0.5 * self.diameter_m + self.area.cell_size_m) ** 2
+        for u in self.uavs:
+            if u.route_pts is None or u.route_s is None:
+                continue
+            ahead = u.route_s >= u.cursor_m
+            d2 = np.sum((u.route_pts[ahead] - point_ne_m) ** 2, axis=1)
+            hit = np.flatnonzero(d2 <= reach2)
+            if len(hit):
+                best = min(best, (float(u.route_s[ahead][hit[0]]) - u.cursor_m) / speed_m_s)
+        return best
+
+    def _assign(self, smap: SearchMap, pos: Array, dt_s: float, speed_m_s: float) -> None:
+        """Give unfound prior targets to the UAVs for which they are worth the trip.
+
+        A target some sweep route reaches within pursue_eta_s is left to that sweep (the
+        routes already fly lanes with prior mass first), unless it is being chased already.
+        """
         cfg = self.cfg
         live = [k for k, tb in enumerate(smap.targets) if not tb.resolved]
         for u in self.uavs:
@@ -185,6 +213,14 @@ class SearchGuidance:
         for c, k in enumerate(live):
             r = self._pursuit_value(smap, k)
             value[:, c] = np.max(r[None, :] - beta * d, axis=1)
+        chased = {u.target for u in self.uavs}
+        for c, k in enumerate(live):
+            tb = smap.targets[k]
+            if k in chased or tb.mass_in_area() <= 0.0:
+                continue
+            centroid = np.average(tb.pos_ne_m, axis=0, weights=tb.weight + 1e-300)
+            if self._route_eta_s(centroid, speed_m_s) <= cfg.pursue_eta_s:
+                value[:, c] = -np.inf
         for i, u in enumerate(self.uavs):
             for c, k in enumerate(live):
                 if u.chase_s.get(k, 0.0) > cfg.pursue_max_s:
@@ -233,15 +269,33 @@ class SearchGuidance:
         if cfg.completion == "value":
             terminal = self._value_only(smap, pos, cov_value, beta_cov)
             return Guidance(terminal, refs, ref_w, seeds, tuple("value" for _ in range(n)))
-        self._assign(smap, pos, dt)
         done = smap.observed | ~self.searchable
+        for i, u in enumerate(self.uavs):
+            if u.route is None:
+                pose = (float(pos[i, 0]), float(pos[i, 1]), float(heading[i]))
+                mass = smap.target_mass(include_resolved=False) if smap.targets else None
+                self._set_route(
+                    u,
+                    strip_route(
+                        self.area,
+                        self.strips[i],
+                        pose,
+                        self.diameter_m,
+                        self.turn_radius_m,
+                        mass,
+                        cfg.lane_mass_weight,
+                    ),
+                )
+        self._assign(smap, pos, dt, float(np.mean(step_m)) / cfg.step_s)
         for i, u in enumerate(self.uavs):
             pose = (float(pos[i, 0]), float(pos[i, 1]), float(heading[i]))
             dmax = float(step_m[i]) / self.turn_radius_m
             if u.route is None:
                 strip = self.strips[i]
+                mass = smap.target_mass(include_resolved=False) if smap.targets else None
                 self._set_route(
-                    u, strip_route(self.area, strip, pose, self.diameter_m, self.turn_radius_m)
+                    u,
+                    strip_route(self.area, strip, pose, self.diameter_m, self.turn_radius_m, mass),
                 )
             was = u.mode
             if u.target is not None:

@@ -139,32 +139,56 @@ def lawnmower_route(
     n_lo_m: float,
     n_hi_m: float,
     turn_radius_m: float,
+    lane_mass: Array | None = None,
+    lane_mass_north_m: Array | None = None,
+    mass_weight: float = 0.5,
 ) -> Route:
-    """The shortest candidate sweep over the lanes from the UAV's pose, Dubins-joined.
+    """The best candidate sweep over the lanes from the UAV's pose, Dubins-joined.
 
-    Tries both lane orders, started from either side of the strip and either end of a lane;
-    lengths are compared in closed form and only the winner is sampled.
+    Candidates: both lane orders (boustrophedon, skip-one), started from either side of the
+    strip and either end of a lane; with prior mass per lane (lane_mass, at north positions
+    lane_mass_north_m) also the same orders after first flying the lane(s) holding the most
+    mass. Cost: route length + mass_weight * sum over lanes of mass x arc length at which the
+    route reaches that mass (finding probable targets early is worth some extra flight).
+    Lengths are compared in closed form and only the winner is sampled.
     """
     k = len(lanes_e_m)
-    best: tuple[float, list[tuple[float, float, float, float]]] | None = None
+    mass = np.zeros(k) if lane_mass is None else np.asarray(lane_mass, dtype=float)
+    north = (
+        np.full(k, 0.5 * (n_lo_m + n_hi_m))
+        if lane_mass_north_m is None
+        else np.asarray(lane_mass_north_m, dtype=float)
+    )
+    sequences: list[list[int]] = []
     for order in _lane_orders(k):
-        for reverse in (False, True):
-            seq = [k - 1 - o for o in order] if reverse else order
-            for north_first in (False, True):
-                legs = []
-                pose = start_pose
-                going_north = north_first
-                total = 0.0
-                for lane in seq:
-                    e = float(lanes_e_m[lane])
-                    a, b = (n_lo_m, n_hi_m) if going_north else (n_hi_m, n_lo_m)
-                    psi = 0.0 if going_north else math.pi
-                    total += dubins_path(pose, (a, e, psi), turn_radius_m).length_m + abs(b - a)
-                    legs.append((a, b, e, psi))
-                    pose = (b, e, psi)
-                    going_north = not going_north
-                if best is None or total < best[0]:
-                    best = (total, legs)
+        sequences.append(order)
+        sequences.append([k - 1 - o for o in order])
+    for first in [int(x) for x in np.argsort(-mass)[:2] if mass[x] > 0.0]:
+        rest = [x for x in range(k) if x != first]
+        for order in _lane_orders(len(rest)):
+            sequences.append([first] + [rest[o] for o in order])
+            sequences.append([first] + [rest[len(rest) - 1 - o] for o in order])
+    best: tuple[float, list[tuple[float, float, float, float]]] | None = None
+    for seq in sequences:
+        for north_first in (False, True):
+            legs = []
+            pose = start_pose
+            going_north = north_first
+            total = 0.0
+            cost = 0.0
+            for lane in seq:
+                e = float(lanes_e_m[lane])
+                a, b = (n_lo_m, n_hi_m) if going_north else (n_hi_m, n_lo_m)
+                psi = 0.0 if going_north else math.pi
+                total += dubins_path(pose, (a, e, psi), turn_radius_m).length_m
+                cost += mass_weight * mass[lane] * (total + abs(north[lane] - a))
+                total += abs(b - a)
+                legs.append((a, b, e, psi))
+                pose = (b, e, psi)
+                going_north = not going_north
+            cost += total
+            if best is None or cost < best[0]:
+                best = (cost, legs)
     assert best is not None
     parts: list[tuple[Array, Array]] = []
     pose = start_pose
@@ -182,14 +206,35 @@ def strip_route(
     pose: tuple[float, float, float],
     swath_m: float,
     turn_radius_m: float,
+    prior_mass: Array | None = None,
+    mass_weight: float = 0.5,
 ) -> Route:
     """The lawnmower route over one strip; lanes overrun the edges by a cell, turns lie outside.
 
-    The overrun keeps the corner a tracker cuts into each turn outside the area.
+    The overrun keeps the corner a tracker cuts into each turn outside the area. prior_mass
+    (flat per-cell target probability, optional) lets lanes holding probable targets go first.
     """
     lanes = strip_lanes(strip[0], strip[1], swath_m)
     over = area.cell_size_m
-    return lawnmower_route(pose, lanes, -over, area.size_ned_m[0] + over, turn_radius_m)
+    lane_mass = lane_north = None
+    if prior_mass is not None:
+        centers = area.cell_centers_ne_m()
+        lane_of = np.argmin(np.abs(centers[:, 1][:, None] - lanes[None, :]), axis=1)
+        inside = (centers[:, 1] >= strip[0]) & (centers[:, 1] < strip[1])
+        m = np.where(inside, prior_mass, 0.0)
+        lane_mass = np.bincount(lane_of, weights=m, minlength=len(lanes))
+        wn = np.bincount(lane_of, weights=m * centers[:, 0], minlength=len(lanes))
+        lane_north = np.where(lane_mass > 0, wn / np.where(lane_mass > 0, lane_mass, 1), 0.0)
+    return lawnmower_route(
+        pose,
+        lanes,
+        -over,
+        area.size_ned_m[0] + over,
+        turn_radius_m,
+        lane_mass,
+        lane_north,
+        mass_weight,
+    )
 
 
 def route_footprints(route: Route, area: AreaConfig, radius_m: float) -> tuple[Array, Array]:
