@@ -17,8 +17,6 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from gcs.config.search import DeConfig
-
 Array = NDArray[np.float64]
 Strategy = Literal["rand1bin", "best1bin", "current_to_best1bin"]
 
@@ -208,28 +206,4 @@ def minimize_de_blocks(
         fitness=fit.sum(axis=1),
         nfev=nfev,
         history=history,
-    )
-
-
-def minimize_de_cfg(
-    objective: Callable[[Array], Array],
-    lower: ArrayLike,
-    upper: ArrayLike,
-    cfg: DeConfig,
-    rng: np.random.Generator,
-    init: ArrayLike | None = None,
-) -> DeResult:
-    """minimize_de with the scenario's DE settings."""
-    return minimize_de(
-        objective,
-        lower,
-        upper,
-        rng,
-        population=cfg.population,
-        generations=cfg.generations,
-        f=cfg.f,
-        f_dither=cfg.f_dither,
-        cr=cfg.cr,
-        strategy=cfg.strategy,
-        init=init,
     )

@@ -25,19 +25,6 @@ def wrap_pi(angle_rad: ArrayLike) -> Array:
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def arc_displacement(heading_rad: ArrayLike, dpsi_rad: ArrayLike, length_m: ArrayLike) -> Array:
-    """(north, east) displacement along an arc of given length turning by dpsi (any shape).
-
-    The chord of a circular arc: length * sinc(dpsi/2) along the mean heading psi + dpsi/2;
-    exact for straight lines too (sinc(0) = 1), so no special case.
-    """
-    psi = np.asarray(heading_rad, dtype=float)
-    d = np.asarray(dpsi_rad, dtype=float)
-    chord = np.asarray(length_m, dtype=float) * np.sinc(d / (2.0 * np.pi))
-    mid = psi + 0.5 * d
-    return np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
-
-
 @dataclass(frozen=True)
 class ArcTrack:
     """Track points and dense samples of turn-limited arcs, batched over leading axes.
@@ -80,11 +67,6 @@ def arc_track(
         headings_rad=h_end[..., s - 1 :: s],
         samples_ne_m=samples,
     )
-
-
-def max_turn_per_step(step_m: ArrayLike, turn_radius_m: float) -> Array:
-    """The largest heading change one arc of step_m may make without turning tighter than R."""
-    return np.asarray(step_m, dtype=float) / float(turn_radius_m)
 
 
 def vertex_disc_stencil(radius_m: float, cell_size_m: float) -> IntArray:
@@ -227,23 +209,6 @@ def swath_entries(
     rest = base[..., 1:, None] + flat_delta[move]
     lead = base.shape[:-1]
     return np.concatenate([first.reshape(*lead, -1), rest.reshape(*lead, -1)], axis=-1)
-
-
-def stencil_cells(
-    points_ne_m: ArrayLike, stencil: IntArray, area: AreaConfig
-) -> tuple[IntArray, NDArray[np.bool_]]:
-    """Flat cells of the stencil around each point's cell, and which of them are in the area.
-
-    Shape (..., k). Invalid entries hold index 0 and valid=False, so callers can gather safely.
-    The stencil is centred on the cell under the point: an approximation of the exact footprint
-    (AreaConfig.disc_cells) good to half a cell, used because it is a constant-cost gather.
-    """
-    p = np.asarray(points_ne_m, dtype=float)
-    i = np.floor(p[..., 0] / area.cell_size_m).astype(np.int64)[..., None] + stencil[:, 0]
-    j = np.floor(p[..., 1] / area.cell_size_m).astype(np.int64)[..., None] + stencil[:, 1]
-    valid = (i >= 0) & (i < area.cells_x) & (j >= 0) & (j < area.cells_y)
-    cells = np.where(valid, i * area.cells_y + j, 0)
-    return cells, valid
 
 
 def _segment_distance(points: Array, a: Array, b: Array) -> Array:

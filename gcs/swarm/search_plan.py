@@ -23,7 +23,7 @@ _MAX_CORRECTION_RAD = math.pi / 3.0
 
 
 def _arc(psi: float, dpsi: float, length: float) -> tuple[float, float]:
-    """Scalar arc displacement (see search_geometry.arc_displacement)."""
+    """Displacement along an arc: chord length L sinc(dpsi / 2) along the mid heading."""
     half = 0.5 * dpsi
     chord = length * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
     return chord * math.cos(psi + half), chord * math.sin(psi + half)

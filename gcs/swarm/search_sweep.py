@@ -282,7 +282,7 @@ def tracking_seed(
 ) -> tuple[Array, Array]:
     """Turns u (p,) that follow the route from the UAV's pose, and the points (p, 2) they reach.
 
-    The turns come from pure pursuit of a carrot lookahead_m (default half a step) ahead on the
+    The turns come from pure pursuit of a carrot lookahead_m (default one step) ahead on the
     route, simulated in
     substeps over the horizon with the turn limit: on the route (lanes and R_min Dubins arcs
     alike) it reproduces the route, and off it (after a detour, or lagging a turn) it converges
@@ -298,7 +298,7 @@ def tracking_seed(
     s = s0
     u = np.zeros(horizon)
     h = step_m / substeps
-    look = 0.5 * step_m if lookahead_m is None else lookahead_m
+    look = step_m if lookahead_m is None else lookahead_m
     for n in range(horizon):
         start_pos, start_psi, turn = pos.copy(), psi, 0.0
         for _ in range(substeps):
