@@ -23,10 +23,13 @@ FLAGS = [
 ]
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def browser() -> Iterator[object]:
+    # Package scope, not session: Playwright's sync API keeps an asyncio loop running in the
+    # main thread while it is alive, and every later asyncio test in the session would fail
+    # with "Cannot run the event loop while another loop is running".
     if shutil.which(CHROMIUM) is None:
-        pytest.skip("Debian chromium is not installed (tests/run.sh installs it)")
+        pytest.fail("Debian chromium is not installed: run the suite with `bash tests/run.sh`")
     from playwright.sync_api import sync_playwright
 
     pw = sync_playwright().start()
