@@ -20,7 +20,7 @@ from gcs.config import load_scenario
 from gcs.engines.fleet_process import FleetProcess
 from gcs.services.runtime import GcsRuntime, RuntimeOptions
 
-pytestmark = [pytest.mark.anyio, pytest.mark.slow]
+pytestmark = [pytest.mark.anyio, pytest.mark.slow, pytest.mark.timeout(900)]
 
 TS = 20.0
 DURATION_S = 1800.0
@@ -30,6 +30,11 @@ async def test_soak_30_simulated_minutes(tmp_path: Path) -> None:
     overrides = [
         f"time_scale={TS}",
         f"duration_s={DURATION_S}",
+        # 25 Hz physics and 5 Hz telemetry keep x20 within one core for the simulator (at the
+        # default 50 Hz the paper fleet costs ~1.4 ms a step: x14 at most); this test is about
+        # stability under faults, not fidelity
+        "sim.physics_hz=25",
+        "sim.telemetry_hz=5",
         "network.loss=0.1",
         "faults=["
         '{kind="vehicle_down", vehicle_kind="ugv", index=2, start_s=300.0, duration_s=120.0},'
