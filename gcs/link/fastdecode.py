@@ -32,12 +32,23 @@ _crc16 = dialect.mcrf4xx
 _header = dialect.MAVLink_header
 
 
-def _spec(cls: type) -> tuple[type, struct.Struct, tuple[int, ...], bytes]:
+def _template(cls: type) -> dict[str, object]:
+    """The attributes pymavlink's constructors set, minus the fields (set per message)."""
+    proto = cls(*([0] * len(cls.fieldnames)))
+    base = dict(proto.__dict__)
+    for name in cls.fieldnames:
+        base.pop(name, None)
+    return base
+
+
+def _spec(cls: type) -> tuple[type, struct.Struct, tuple[int, ...], bytes, tuple[str, ...], dict]:
     assert sum(cls.lengths) == len(cls.lengths), f"{cls} has arrays"
-    return cls, cls.unpacker, tuple(cls.orders), bytes([cls.crc_extra])
+    names = tuple(cls.fieldnames[i] for i in range(len(cls.fieldnames)))
+    return cls, cls.unpacker, tuple(cls.orders), bytes([cls.crc_extra]), names, _template(cls)
 
 
 _SPECS = {cls.id: _spec(cls) for cls in _HOT}
+_new = object.__new__
 _SIG_TS = struct.Struct("<IH")
 
 
@@ -52,7 +63,7 @@ def decode_fast(mav: MAVLink, data: bytes) -> MAVLinkMessage | None:
     spec = _SPECS.get(msgid)
     if spec is None:
         return None
-    cls, unpacker, orders, crc_extra = spec
+    cls, unpacker, orders, crc_extra, names, template = spec
     mlen = data[1]
     flags = data[2]
     end = 10 + mlen
@@ -82,10 +93,15 @@ def decode_fast(mav: MAVLink, data: bytes) -> MAVLinkMessage | None:
     elif mlen > size:
         payload = payload[:size]
     t = unpacker.unpack(payload)
-    msg = cls(*[t[i] for i in orders])
-    msg._header = _header(msgid, flags, data[3], mlen, data[4], src_sys, src_comp)
-    msg._msgbuf = data
-    msg._signed = bool(signed) and signing.secret_key is not None
+    # Built without the constructor chain (two __init__ calls and a throw-away header): the
+    # same attributes pymavlink's constructor sets, then the fields in declaration order.
+    msg = _new(cls)
+    d = template.copy()
+    d.update(zip(names, [t[i] for i in orders], strict=True))
+    d["_header"] = _header(msgid, flags, data[3], mlen, data[4], src_sys, src_comp)
+    d["_msgbuf"] = data
+    d["_signed"] = bool(signed) and signing.secret_key is not None
+    msg.__dict__ = d
     mav.total_packets_received += 1
     return msg
 

@@ -72,7 +72,12 @@ class PeerCodecs:
         self._codecs.pop(addr, None)
 
     def decode(self, data: bytes, addr: Address) -> list[MAVLinkMessage]:
-        """All valid messages in one datagram; bad frames are counted and dropped."""
+        """All valid messages in one datagram; bad frames are counted and dropped.
+
+        Complete MAVLink 2 frames (one, or several batched in the datagram as our simulator
+        and many autopilots send them) are cut out by their length byte and decoded one call
+        each; anything else goes through pymavlink's streaming parser.
+        """
         c = self.counters
         c.datagrams += 1
         n = len(data)
@@ -80,16 +85,32 @@ class PeerCodecs:
             c.oversized += 1
             return []
         mav = self.codec(addr)
-        if n >= 12 and data[0] == _V2:
-            flags = data[2]
-            expected = data[1] + 12 + (13 if flags & _SIGNED else 0)
-            if expected == n and not (flags & ~_SIGNED):
-                try:
-                    msg = decode_fast(mav, data) or mav.decode(bytearray(data))
-                except Exception as exc:  # MAVError, struct.error, anything hostile bytes cause
-                    self._count_bad(str(exc))
-                    return []
-                return self._accept([msg])
+        out: list[MAVLinkMessage] = []
+        i = 0
+        while i < n:
+            if data[i] != _V2 or i + 12 > n:
+                break
+            flags = data[i + 2]
+            size = data[i + 1] + 12 + (13 if flags & _SIGNED else 0)
+            if i + size > n or flags & ~_SIGNED:
+                break
+            frame = data if size == n else data[i : i + size]
+            i += size
+            try:
+                msg = decode_fast(mav, frame) or mav.decode(bytearray(frame))
+            except Exception as exc:  # MAVError, struct.error, anything hostile bytes cause
+                self._count_bad(str(exc))
+                continue
+            if msg._header.msgId == dialect.MAVLINK_MSG_ID_UNKNOWN:
+                c.unknown_msgid += 1
+            else:
+                out.append(msg)
+        if i < n:
+            out.extend(self._stream(mav, data[i:] if i else data))
+        c.messages += len(out)
+        return out
+
+    def _stream(self, mav: MAVLink, data: bytes) -> list[MAVLinkMessage]:
         try:
             msgs = mav.parse_buffer(data) or []
         except Exception as exc:
@@ -102,15 +123,6 @@ class PeerCodecs:
         mav.buf = bytearray()
         mav.buf_index = 0
         mav.expected_length = dialect.HEADER_LEN_V1 + 2
-        return self._accept(msgs)
-
-    def _count_bad(self, reason: str) -> None:
-        if "signature" in reason:
-            self.counters.bad_signature += 1
-        else:
-            self.counters.bad_data += 1
-
-    def _accept(self, msgs: list[MAVLinkMessage]) -> list[MAVLinkMessage]:
         out: list[MAVLinkMessage] = []
         for m in msgs:
             mid = m._header.msgId
@@ -120,8 +132,13 @@ class PeerCodecs:
                 self.counters.unknown_msgid += 1
             else:
                 out.append(m)
-        self.counters.messages += len(out)
         return out
+
+    def _count_bad(self, reason: str) -> None:
+        if "signature" in reason:
+            self.counters.bad_signature += 1
+        else:
+            self.counters.bad_data += 1
 
     def pack(self, msg: MAVLinkMessage, addr: Address) -> bytes:
         """Encode for one peer (its own sequence numbers and signing stream)."""

@@ -72,6 +72,7 @@ class Ingest:
         self.clock = clock
         self.taps: dict[str, list[Tap]] = defaultdict(list)
         self.unhandled: Counter[str] = Counter()
+        self._vids: dict[int, VehicleId] = {}  # (link << 8 | sysid) -> id, built once
         self.from_unknown = 0
         self._handlers: dict[str, Callable[[VehicleRecord, MAVLinkMessage, float], None]] = {
             "HEARTBEAT": self._heartbeat,
@@ -93,7 +94,10 @@ class Ingest:
     def handle(self, link_id: int, addr: Address, msg: MAVLinkMessage) -> None:
         """The hot path: one decoded message from addr on link_id."""
         hdr = msg._header
-        vid = VehicleId(link_id, hdr.srcSystem)
+        key = (link_id << 8) | hdr.srcSystem
+        vid = self._vids.get(key)
+        if vid is None:
+            vid = self._vids[key] = VehicleId(link_id, hdr.srcSystem)
         mtype = msg._type
         now = self.clock.now_s()
         rec = self.store.records.get(vid)
@@ -117,7 +121,10 @@ class Ingest:
         elif mtype not in IGNORED:
             self.unhandled[mtype] += 1
         self.store.touch()
-        self._tap(mtype, vid, msg)
+        taps = self.taps.get(mtype)
+        if taps:
+            for cb in list(taps):
+                cb(vid, msg)
 
     def _tap(self, mtype: str, vid: VehicleId, msg: MAVLinkMessage) -> None:
         taps = self.taps.get(mtype)
