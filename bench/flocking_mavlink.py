@@ -33,9 +33,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=130.0)
     args = ap.parse_args()
     conv, band, steps = [], [], []
-    print(
-        "| seed | converged (s) | converged in turn | UAVs in 0.9-1.5 r | min UAV pair (m) | step (ms) |"
-    )
+    print("| seed | converged (s) | in turn | UAVs in 0.9-1.5 r | min UAV pair (m) | step (ms) |")
     print("|---|---|---|---|---|---|")
     for seed in range(1, args.seeds + 1):
         ov = [f"time_scale={args.time_scale}", f"duration_s={args.duration}", f"seed={seed}"]
@@ -58,9 +56,11 @@ def main() -> None:
         conv.append(np.inf if c is None else c)
         band.append(min(fr))
         steps.append(s["control_step_ms_median"])
+        pair = min(series["min_uav_pair_distance_m"])
+        conv_txt = "never" if c is None else f"{c:.1f}"
         print(
-            f"| {seed} | {'never' if c is None else f'{c:.1f}'} | {in_turn:.0%} | "
-            f"{min(fr):.0%} (worst UAV) | {min(series['min_uav_pair_distance_m']):.0f} | {s['control_step_ms_median']:.1f} |",
+            f"| {seed} | {conv_txt} | {in_turn:.0%} | {min(fr):.0%} (worst UAV) | {pair:.0f} | "
+            f"{s['control_step_ms_median']:.1f} |",
             flush=True,
         )
     print(
