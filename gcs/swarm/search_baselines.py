@@ -75,12 +75,17 @@ class RandomPlanner:
         self.tries = tries
 
     def plan(self, problem: SearchProblem, u_prev: Array | None = None) -> PlanResult:
-        """One random feasible step per UAV (the safest draw if none is feasible)."""
+        """One random feasible step per UAV.
+
+        The draws always include both hard turns: the UAV came in on a plan whose loiter
+        circle was clear, and a hard turn keeps it on that circle, so a feasible step exists.
+        """
         base = _one_step(problem)
         u = np.zeros((problem.n_uav, 1))
         for i in range(problem.n_uav):
             sub = single_uav(base, i)
-            cand = self.rng.uniform(-1.0, 1.0, (self.tries, 1))
+            draws = self.rng.uniform(-1.0, 1.0, (self.tries, 1))
+            cand = np.concatenate([draws, [[1.0], [-1.0]]])
             v = violations(sub, candidate_tracks(sub, cand))
             u[i, 0] = cand[int(np.argmin(v)), 0]
         ev = evaluate(base, u.reshape(1, -1))

@@ -20,7 +20,7 @@ Hormones (the H of 6.38) are in gcs/swarm/hormones.py.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -255,6 +255,24 @@ class SearchMap:
         for tb in self.targets:
             tb.predict(now_s)
             tb.resample_if_degenerate(jitter)
+        self._reassociate()
+
+    def _reassociate(self) -> None:
+        """A prior target whose belief has gathered on a known detection is that detection.
+
+        Catches what the check at declaration time missed (the mass arrives later, as looks
+        at the detected cell keep pulling the particles there); without it a UAV would keep
+        circling a target it has already found.
+        """
+        for tb in self.targets:
+            if tb.resolved:
+                continue
+            for k, det in enumerate(self._detections):
+                if tb.mass_near(np.asarray(det.pos_ne_m), self.cfg.detection_gate_m) >= 0.5:
+                    tb.resolved = True
+                    if det.prior_id is None:
+                        self._detections[k] = replace(det, prior_id=tb.label)
+                    break
 
     # -- layers ---------------------------------------------------------------------------
     def target_mass(self, include_resolved: bool = True) -> Array:
