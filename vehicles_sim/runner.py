@@ -205,6 +205,7 @@ class SimRunner:
     ) -> None:
         sc = self.scenario
         fleet.gcs_timeout_s[:] = sc.link.gcs_failsafe_timeout_s
+        fleet.offboard_loss_s[:] = sc.sim.offboard_loss_s
         n = fleet.n
         slots = [s for s in self.slots if s.kind == kind]
         sysid = np.array([s.sysid for s in slots], dtype=np.int64)

@@ -29,6 +29,10 @@ class SimConfig(StrictModel):
     physics_hz: float = Field(50.0, gt=0.0, le=1000.0)
     telemetry_hz: float = Field(10.0, gt=0.0, le=200.0)
     heartbeat_hz: float = Field(1.0, gt=0.0, le=50.0)
+    # PX4's COM_OF_LOSS_T: OFFBOARD without a setpoint this long (simulated s) falls to HOLD.
+    # Timeouts are simulated time: at a time scale of 40 the default is 12.5 ms of wall
+    # clock, less than a loaded machine's scheduling hiccups; raise it for fast runs.
+    offboard_loss_s: float = Field(0.5, gt=0.0, le=60.0)
 
 
 class Scenario(StrictModel):
