@@ -165,3 +165,18 @@ def test_malformed_observations_are_rejected_with_the_field_named(
 def test_non_finite_time_is_rejected() -> None:
     with pytest.raises(ValueError, match="t_s"):
         _map().ingest(float("nan"), np.array([1]), np.array([False]))
+
+
+def test_prior_belief_that_gathers_on_a_detection_is_resolved() -> None:
+    # the detection is declared where the prior had almost no mass, so it is not associated
+    # at first; repeated reports there pull the belief onto it and the next aging resolves it
+    blob = PriorBlob(id="T9", center_ne_m=(4000.0, 4000.0), sigma_m=1500.0)
+    m = _map(SearchConfig(prior_p=1e-3, prior=[blob], particles=2000))
+    cell = int(AREA.cell_of([[6250.0, 6250.0]])[0])
+    cells = AREA.disc_cells((6250.0, 6250.0), 1000.0)
+    for k in range(40):
+        m.ingest(float(k), cells, cells == cell)
+    m.advance(41.0)
+    assert m.targets[0].resolved
+    assert m.detections()[0].prior_id == "T9"
+    assert m.unfound_probability()[cell] == 0.0

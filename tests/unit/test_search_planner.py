@@ -193,3 +193,14 @@ def test_every_planner_is_deterministic_for_a_seed(planner: str) -> None:
     assert run(4) == run(4)
     if planner in ("de", "random"):
         assert run(4) != run(5)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_and_greedy_steps_stay_feasible_next_to_a_zone(seed: int) -> None:
+    # 2.5 km south of the zone, heading north-east along it: only hard turns stay clear
+    from gcs.swarm.search_baselines import GreedyPlanner, RandomPlanner
+
+    pr = _problem([(11000.0, 7000.0)], [math.radians(10.0)], threats=[ZONE])
+    for planner in (RandomPlanner(np.random.default_rng(seed)), GreedyPlanner()):
+        res = planner.plan(pr)
+        assert res.evaluation.violations[0] == 0
