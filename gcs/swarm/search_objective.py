@@ -28,7 +28,7 @@ the optimizers treat any violation as infeasible (lexicographic penalty).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numpy.typing import NDArray
@@ -116,6 +116,10 @@ class Evaluation:
     j_uav: Array
     violations_uav: Array
 
+    def row(self, k: int) -> Evaluation:
+        """Candidate k alone, as a batch of one."""
+        return Evaluation(**{f.name: getattr(self, f.name)[k : k + 1] for f in fields(self)})
+
     def penalized_cost(self) -> Array:
         """What the optimizers minimize: -J, plus a large penalty per violation."""
         return -self.j + VIOLATION_PENALTY * self.violations
@@ -168,7 +172,9 @@ class _Context:
     lo: int
     hi_i: int
     hi_j: int
-    overlap: bool
+    new_full: Array
+    new_delta: Array
+    pair_inc: Array
     blocked: NDArray[np.bool_]
     r_origin: tuple[float, float]
     r_inv: float
@@ -180,6 +186,7 @@ class _Context:
     pair_j: NDArray[np.int64]
     h_now: Array
     term_offset: NDArray[np.int64]
+    move_lut: NDArray[np.int64]
 
 
 def _context(problem: SearchProblem) -> _Context:
@@ -212,7 +219,9 @@ def _context(problem: SearchProblem) -> _Context:
         lo=-reach - 1,
         hi_i=problem.area.cells_x + reach,
         hi_j=problem.area.cells_y + reach,
-        overlap=uavs_may_overlap(problem),
+        new_full=np.ones(len(flat_full)),
+        new_delta=_new_in_row(flat_delta),
+        pair_inc=_pair_incidence(problem.n_uav, ii, jj),
         blocked=blocked.reshape(-1),
         r_origin=(origin[0] - res, origin[1] - res),
         r_inv=1.0 / res,
@@ -224,17 +233,39 @@ def _context(problem: SearchProblem) -> _Context:
         pair_j=jj,
         h_now=hormone[now_idx],
         term_offset=np.arange(problem.n_uav, dtype=np.int64) * grid.size,
+        move_lut=_move_lut(grid.cols),
     )
     problem.__dict__["_ctx_cache"] = out
     return out
 
 
+def _new_in_row(flat_delta: NDArray[np.int64]) -> Array:
+    """1.0 for the delta stencil's real entries, 0.0 for its padding (repeats in a row; the
+    whole no-move row, which gains no cell), so per-UAV sums count each new cell once."""
+    new = np.zeros(flat_delta.shape)
+    for r, row in enumerate(flat_delta):
+        if r == 4:
+            continue
+        _, first = np.unique(row, return_index=True)
+        new[r, first] = 1.0
+    return new
+
+
+def _move_lut(cols: int) -> NDArray[np.int64]:
+    """Flat-index step (di * cols + dj, shifted by cols + 1) -> stencil move 3 di + dj + 4."""
+    lut = np.full(2 * cols + 3, 4, dtype=np.int64)
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            lut[di * cols + dj + cols + 1] = 3 * di + dj + 4
+    return lut
+
+
 def _raster_hits(ctx: _Context, north: Array, east: Array) -> NDArray[np.bool_]:
-    r = np.floor((north - ctx.r_origin[0]) * ctx.r_inv).astype(np.int64)
-    c = np.floor((east - ctx.r_origin[1]) * ctx.r_inv).astype(np.int64)
-    r = np.minimum(np.maximum(r, 0), ctx.r_rows - 1)
-    c = np.minimum(np.maximum(c, 0), ctx.r_cols - 1)
-    return ctx.blocked[r * ctx.r_cols + c]
+    # clamp in floats, then truncate: for values >= 0 truncation is floor, and anything
+    # below the first row/column clamps to it either way (fmax/fmin: NaN lands on row 0)
+    r = np.fmin(np.fmax((north - ctx.r_origin[0]) * ctx.r_inv, 0.0), ctx.r_rows - 1)
+    c = np.fmin(np.fmax((east - ctx.r_origin[1]) * ctx.r_inv, 0.0), ctx.r_cols - 1)
+    return ctx.blocked[r.astype(np.int64) * ctx.r_cols + c.astype(np.int64)]
 
 
 def candidate_tracks(problem: SearchProblem, u: Array) -> ArcTrack:
@@ -264,15 +295,12 @@ def violations(problem: SearchProblem, tracks: ArcTrack) -> Array:
     return count + trapped.sum(axis=1)
 
 
-def uavs_may_overlap(problem: SearchProblem) -> bool:
-    """Whether two UAVs' footprints could meet within the horizon (else no union is needed)."""
-    n = problem.n_uav
-    if n < 2:
-        return False
-    reach = problem.horizon * problem.step_m + problem.weights.footprint_diameter_m
-    d = np.linalg.norm(problem.pos_ne_m[:, None] - problem.pos_ne_m[None], axis=-1)
-    limit = reach[:, None] + reach[None, :] + 2.0 * problem.area.cell_size_m
-    return bool(np.any(np.triu(d < limit, 1)))
+def _pair_incidence(n: int, ii: NDArray[np.int64], jj: NDArray[np.int64]) -> Array:
+    """(pairs, N): 1 at both members of each pair (splits a pair term between its UAVs)."""
+    inc = np.zeros((len(ii), n))
+    inc[np.arange(len(ii)), ii] = 1.0
+    inc[np.arange(len(ii)), jj] = 1.0
+    return inc
 
 
 def evaluate(problem: SearchProblem, u: Array, scratch: UnionScratch | None = None) -> Evaluation:
@@ -306,20 +334,28 @@ def evaluate(problem: SearchProblem, u: Array, scratch: UnionScratch | None = No
     base = (np.minimum(np.maximum(vi, ctx.lo), ctx.hi_i) + ctx.grid.pad) * cols + (
         np.minimum(np.maximum(vj, ctx.lo), ctx.hi_j) + ctx.grid.pad
     )
-    move = 3 * np.sign(np.diff(vi, axis=2)) + np.sign(np.diff(vj, axis=2)) + 4
+    # a sample moves at most one vertex per axis (sub-arcs <= one cell): one diff of the flat
+    # index, looked up, gives the delta stencil's move index 3 * di + dj + 4
+    move = ctx.move_lut[np.diff(base, axis=2) + (cols + 1)]
     first = base[:, :, :1, None] + ctx.flat_full
     rest = base[:, :, 1:, None] + ctx.flat_delta[move]
+    entries = np.concatenate([first.reshape(b, n, -1), rest.reshape(b, n, -1)], axis=2)
+    values = ctx.value[entries]  # (B, N, K): every footprint cell of each UAV's track
     # JT + JF + coverage over the union of every footprint of the candidate (erratum
-    # 6.43/6.44). Within one UAV's track the swath stencil lists each cell once; across UAVs a
-    # cell is counted once by the owner table whenever two UAVs could meet, and the cells two
-    # UAVs share are charged to them equally in the per-UAV split.
-    own = ctx.value[first].sum(axis=(2, 3)) + ctx.value[rest].sum(axis=(2, 3))  # (B, N)
-    if ctx.overlap:
-        entries = np.concatenate([first.reshape(b, -1), rest.reshape(b, -1)], axis=1)
-        reward = union_sum(entries, ctx.value[entries], ctx.grid.size, scratch)
-        own = own - ((own.sum(axis=1) - reward) / n)[:, None]
-    else:
-        reward = own.sum(axis=1)
+    # 6.43/6.44): the owner table counts each cell once per candidate; per UAV, the stencil's
+    # new cells (padding masked) less an equal share of what the union removed.
+    new = np.concatenate(
+        [
+            np.broadcast_to(ctx.new_full, (b, n, len(ctx.new_full))),
+            ctx.new_delta[move].reshape(b, n, -1),
+        ],
+        axis=2,
+    )
+    own = (values * new).sum(axis=2)  # (B, N): each UAV's new cells, step by step
+    # the exact union over every track (a turning track re-enters cells a step or two back;
+    # padding repeats cells; UAVs share cells); the difference is charged to all UAVs equally
+    reward = union_sum(entries.reshape(b, -1), values.reshape(b, -1), ctx.grid.size, scratch)
+    own = own - ((own.sum(axis=1) - reward) / n)[:, None]
     pts_n = sn[:, :, s - 1 :: s]
     pts_e = se[:, :, s - 1 :: s]
     psi_pts = h_end[:, :, s - 1 :: s]
@@ -332,10 +368,7 @@ def evaluate(problem: SearchProblem, u: Array, scratch: UnionScratch | None = No
         d = np.hypot(pts_n[:, ii] - pts_n[:, jj], pts_e[:, ii] - pts_e[:, jj])
         theta = psi_pts[:, ii] - psi_pts[:, jj]
         f_o = np.exp(d * (-w.r0 / w.footprint_diameter_m)) * (0.5 + 0.5 * np.cos(theta))
-        pair = f_o.sum(axis=2)
-        for k in range(len(ii)):
-            jc2_u[:, ii[k]] -= 0.5 * pair[:, k]
-            jc2_u[:, jj[k]] -= 0.5 * pair[:, k]
+        jc2_u = -0.5 * (f_o.sum(axis=2) @ ctx.pair_inc)
     # C: flight time (6.49, constant at fixed speed) plus the turn cost that makes it useful
     cost_u = (problem.step_m / problem.speed_m_s * p)[None, :] + w.turn_cost_s_per_rad * np.abs(
         dpsi
@@ -350,11 +383,12 @@ def evaluate(problem: SearchProblem, u: Array, scratch: UnionScratch | None = No
     else:
         track_u = np.zeros((b, n))
     # constraints: forbidden samples; a final pose whose two loiter circles are both blocked
-    count = _raster_hits(ctx, sn, se).sum(axis=2)
     c, si = head[:, :, -1, None].real, head[:, :, -1, None].imag
     cn = sn[:, :, -1, None] + ctx.circ_a * c - ctx.circ_b * si
     ce = se[:, :, -1, None] + ctx.circ_a * si + ctx.circ_b * c
-    circ = _raster_hits(ctx, cn, ce)
+    m = sn.shape[2]
+    hits = _raster_hits(ctx, np.concatenate([sn, cn], 2), np.concatenate([se, ce], 2))
+    count, circ = hits[:, :, :m].sum(axis=2), hits[:, :, m:]
     half_c = len(ctx.circ_a) // 2
     trapped = circ[:, :, :half_c].any(axis=2) & circ[:, :, half_c:].any(axis=2)
     viol_u = (count + trapped).astype(float)

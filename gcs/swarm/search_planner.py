@@ -24,7 +24,6 @@ from gcs.swarm.search_objective import (
     UnionScratch,
     candidate_tracks,
     evaluate,
-    penalized,
     penalized_per_uav,
     violations,
 )
@@ -66,10 +65,18 @@ def track_candidates(seed: Array, horizon: int) -> Array:
     return np.clip(np.concatenate(out), -1.0, 1.0)
 
 
-def repair(problem: SearchProblem, u: Array) -> Array:
-    """Per UAV, keep a feasible row of u; else the feasible candidate around it closest to it."""
+def repair(problem: SearchProblem, u: Array, clear: NDArray[np.bool_] | None = None) -> Array:
+    """Per UAV, keep a feasible row of u; else the feasible candidate around it closest to it.
+
+    clear: per UAV, whether its row is already known to be feasible (saves the batched check).
+    """
     out = u.copy()
+    # one batched check first: in the common case every row is already feasible
+    if clear is None:
+        clear = evaluate(problem, u.reshape(1, -1)).violations_uav[0] == 0
     for i in range(problem.n_uav):
+        if clear[i]:
+            continue
         sub = single_uav(problem, i)
         if violations(sub, candidate_tracks(sub, u[i][None, :]))[0] == 0:
             continue
@@ -146,12 +153,17 @@ class DeRhcPlanner:
         UAVs, so this coordinate-wise polish is cheap and never makes the plan worse).
         """
         n, p = problem.n_uav, problem.horizon
-        fn = penalized(problem, self._scratch)
         good: list[Array] = []
-        if guide is not None and guide.shape == (n, p):
-            good.append(repair(problem, guide))
-        if u_prev is not None and u_prev.shape == (n, p):
-            warm = repair(problem, shift_plan(u_prev))
+        use_guide = guide is not None and guide.shape == (n, p)
+        use_prev = u_prev is not None and u_prev.shape == (n, p)
+        rows = ([guide] if use_guide else []) + ([shift_plan(u_prev)] if use_prev else [])
+        if rows:  # both seeds' feasibility in one batch
+            ok = evaluate(problem, np.stack([r.reshape(-1) for r in rows]), self._scratch)
+            clear = ok.violations_uav == 0
+        if use_guide:
+            good.append(repair(problem, guide, clear[0]))
+        if use_prev:
+            warm = repair(problem, rows[-1], clear[-1])
             if good:
                 has = np.any(guide != 0.0, axis=1, keepdims=True)
                 good.append(np.where(has, good[0], warm))
@@ -175,25 +187,29 @@ class DeRhcPlanner:
         )
         u = res.x.reshape(n, p)
         nfev = res.nfev
+        ev: Evaluation | None = None
         if good:
-            # one batch: each UAV's row swapped for each seed row, scored per UAV in context
-            trial = np.repeat(u[None], n * len(good), axis=0)
+            # one batch: each UAV's row swapped for each seed row, scored per UAV in context,
+            # and the DE's plan itself last
+            trial = np.repeat(u[None], n * len(good) + 1, axis=0)
             for i in range(n):
                 for k, g in enumerate(good):
                     trial[i * len(good) + k, i] = g[i]
             f = per_uav(trial.reshape(len(trial), -1))
-            f_now = per_uav(u.reshape(1, -1))[0]
-            nfev += len(trial) + 1
+            f_now = f[-1]
+            nfev += len(trial)
             pick = u.copy()
             for i in range(n):
                 rows = f[i * len(good) : (i + 1) * len(good), i]
                 k = int(np.argmin(rows))
                 if rows[k] < f_now[i]:
                     pick[i] = good[k][i]
-            if fn(pick.reshape(1, -1))[0] < fn(u.reshape(1, -1))[0]:
-                u = pick
+            both = evaluate(problem, np.stack([pick.reshape(-1), u.reshape(-1)]), self._scratch)
             nfev += 2
-        ev = evaluate(problem, u.reshape(1, -1), self._scratch)
+            cost = both.penalized_cost()
+            u, ev = (pick, both.row(0)) if cost[0] < cost[1] else (u, both.row(1))
+        if ev is None:
+            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
         if ev.violations[0] > 0:
             u = safe_fallback(problem, u)
             ev = evaluate(problem, u.reshape(1, -1), self._scratch)

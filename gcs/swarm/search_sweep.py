@@ -11,7 +11,9 @@ Lanes are joined by Dubins turns at R_min in the cheaper of boustrophedon and sk
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,6 +60,37 @@ class Route:
             return float(np.clip(s_lo, 0.0, self.length_m))
         d2 = np.sum((self.points_ne_m[lo:hi] - pos_ne_m) ** 2, axis=1)
         return float(self.s_m[lo + int(np.argmin(d2))])
+
+    @cached_property
+    def _lists(self) -> tuple[list[float], list[float], list[float], list[float]]:
+        """Python-float copies for the scalar paths (tracking_seed calls them per substep)."""
+        pts = self.points_ne_m
+        return self.s_m.tolist(), pts[:, 0].tolist(), pts[:, 1].tolist(), self.headings_rad.tolist()
+
+    def at1(self, s: float) -> tuple[float, float, float]:
+        """at() for one arc length in plain floats (same arithmetic, no array overhead)."""
+        sm, pn, pe, hd = self._lists
+        s = min(max(s, 0.0), sm[-1])
+        k = min(max(bisect_left(sm, s) - 1, 0), len(sm) - 2)
+        seg = sm[k + 1] - sm[k]
+        t = (s - sm[k]) / seg if seg > 0 else 0.0
+        dpsi = (hd[k + 1] - hd[k] + math.pi) % (2.0 * math.pi) - math.pi
+        return pn[k] + t * (pn[k + 1] - pn[k]), pe[k] + t * (pe[k + 1] - pe[k]), hd[k] + t * dpsi
+
+    def project1(self, n_m: float, e_m: float, s_lo: float, s_hi: float) -> float:
+        """project() for one position in plain floats."""
+        sm, pn, pe, _ = self._lists
+        lo = bisect_left(sm, max(0.0, s_lo))
+        hi = bisect_right(sm, min(sm[-1], s_hi))
+        if hi <= lo:
+            return min(max(s_lo, 0.0), sm[-1])
+        best, arg = math.inf, lo
+        for k in range(lo, hi):
+            dn, de = pn[k] - n_m, pe[k] - e_m
+            d2 = dn * dn + de * de
+            if d2 < best:
+                best, arg = d2, k
+        return sm[arg]
 
     def tail(self, s_from: float) -> Route:
         """The route from arc length s_from on."""
@@ -293,33 +326,35 @@ def tracking_seed(
     that flies only the first step of such plans overshoots and weaves.
     """
     refs = np.zeros((horizon, 2))
-    pos = np.asarray(pos_ne_m, dtype=float)[:2].copy()
+    pn, pe = (float(v) for v in np.asarray(pos_ne_m, dtype=float)[:2])
     psi = float(heading_rad)
     s = s0
     u = np.zeros(horizon)
     h = step_m / substeps
     look = step_m if lookahead_m is None else lookahead_m
+    lim = dpsi_max / substeps
     for n in range(horizon):
-        start_pos, start_psi, turn = pos.copy(), psi, 0.0
+        start_n, start_e, start_psi, turn = pn, pe, psi, 0.0
         for _ in range(substeps):
-            s = route.project(pos, s - h, s + 2.0 * h)
-            carrot, _ = route.at(np.array([s + look]))
-            alpha = float(wrap_pi(math.atan2(carrot[0, 1] - pos[1], carrot[0, 0] - pos[0]) - psi))
+            s = route.project1(pn, pe, s - h, s + 2.0 * h)
+            cn, ce, _ = route.at1(s + look)
+            alpha = (math.atan2(ce - pe, cn - pn) - psi + math.pi) % (2.0 * math.pi) - math.pi
             # pure pursuit: curvature 2 sin(alpha) / lookahead, flown for one substep
-            dpsi = 2.0 * math.sin(alpha) * h / look
-            dpsi = float(np.clip(dpsi, -dpsi_max / substeps, dpsi_max / substeps))
-            pos += _chord(psi, dpsi, h)
+            dpsi = min(max(2.0 * math.sin(alpha) * h / look, -lim), lim)
+            dn, de = _chord(psi, dpsi, h)
+            pn, pe = pn + dn, pe + de
             psi += dpsi
             turn += dpsi
             s += h
-        u[n] = float(np.clip(turn / dpsi_max, -1.0, 1.0))
-        pos = start_pos + _chord(start_psi, u[n] * dpsi_max, step_m)
-        psi = start_psi + u[n] * dpsi_max
-        refs[n] = pos
+        u[n] = min(max(turn / dpsi_max, -1.0), 1.0)
+        dn, de = _chord(start_psi, float(u[n]) * dpsi_max, step_m)
+        pn, pe = start_n + dn, start_e + de
+        psi = start_psi + float(u[n]) * dpsi_max
+        refs[n] = (pn, pe)
     return refs, u
 
 
-def _chord(psi: float, dpsi: float, length: float) -> Array:
+def _chord(psi: float, dpsi: float, length: float) -> tuple[float, float]:
     half = 0.5 * dpsi
     chord = length * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
-    return chord * np.array([math.cos(psi + half), math.sin(psi + half)])
+    return chord * math.cos(psi + half), chord * math.sin(psi + half)

@@ -95,6 +95,38 @@ def test_reward_is_the_union_of_all_footprints_not_a_double_count() -> None:
     assert ev.j_uav.sum(axis=1) == pytest.approx(ev.j)
 
 
+@pytest.mark.parametrize(
+    "pos",
+    [
+        # a chain of three (one group: owner-table union)
+        [(10000.0, 10000.0), (10000.0, 11000.0), (10000.0, 12000.0)],
+        # two separate pairs at opposite corners (two groups: the pair path twice)
+        [(2000.0, 2000.0), (2000.0, 3000.0), (28000.0, 28000.0), (28000.0, 27000.0)],
+        # one pair and a loner far away
+        [(5000.0, 5000.0), (5500.0, 5000.0), (25000.0, 25000.0)],
+    ],
+)
+def test_reward_is_the_union_for_every_grouping_of_uavs(pos: list[tuple[float, float]]) -> None:
+    pr = _problem(pos, [0.0] * len(pos))
+    value = np.random.default_rng(3).random(AREA.n_cells)
+    pr = replace(pr, cell_value=value)
+    u = np.random.default_rng(4).uniform(-1, 1, (12, 5 * len(pos)))
+    ev = evaluate(pr, u)
+    assert ev.reward == pytest.approx(_union_brute_force(pr, u))
+    assert ev.j_uav.sum(axis=1) == pytest.approx(ev.j)
+
+
+def test_one_uav_reward_is_its_footprint_union_straight_or_turning() -> None:
+    # the delta stencil's padding and a turning track's re-entered cells count once
+    pr = _problem([(10100.0, 10300.0)], [0.3])
+    u = np.concatenate(
+        [np.zeros((1, 5)), np.ones((1, 5)), np.random.default_rng(5).uniform(-1, 1, (8, 5))]
+    )
+    ev = evaluate(pr, u)
+    assert ev.reward == pytest.approx(_union_brute_force(pr, u))
+    assert ev.j_uav[:, 0] == pytest.approx(ev.j)
+
+
 def test_jc1_scores_every_track_point_not_only_the_end() -> None:
     hormone = np.zeros(AREA.n_cells)
     start = (5250.0, 5250.0)  # vertex (10.5 -> 11, 11)
