@@ -1,7 +1,7 @@
 """DE-RHC against the baselines on randomized search scenarios, with 95% intervals.
 
 For each prior (informative: every target has a prior blob it is drawn from; uniform: no prior
-information) and each of --runs seeds, one random world (vehicles_sim.world.randomize) is
+information) and each of --runs seeds, one random world (gcs.config.randomize) is
 searched by every planner in the direct engine. Prints Markdown tables (mean and 95% t-interval
 per planner; paired differences DE-RHC minus each baseline on the same worlds) for the README.
 
@@ -27,8 +27,8 @@ import numpy as np
 from scipy import stats
 
 from gcs.config import load_scenario
+from gcs.config.randomize import randomized_search_scenario
 from gcs.engines.direct_search import run_direct_search
-from vehicles_sim.world.randomize import randomized_search_scenario
 
 PLANNERS = ("de", "lawnmower", "greedy", "random", "de-plain")
 METRICS = (

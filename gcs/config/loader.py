@@ -14,6 +14,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from gcs.config.randomize import apply_randomization
 from gcs.config.scenario import Scenario
 
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "config" / "scenarios"
@@ -128,4 +129,4 @@ def load_scenario(
     except UnicodeDecodeError as exc:
         raise ScenarioError(source, "<file>", None, f"not UTF-8 text: {exc}") from None
     data = apply_overrides(data, overrides)
-    return scenario_from_dict(data, source)
+    return apply_randomization(scenario_from_dict(data, source))

@@ -215,6 +215,18 @@ class SensorConfig(StrictModel):
         return pd, pf
 
 
+class RandomWorld(StrictModel):
+    """Draw the targets from the scenario's seed instead of listing them (comparisons).
+
+    prior "informative": every target has a prior blob (given to the control center) and its
+    true start is drawn from it; "uniform": starts uniform over the free area and a uniform
+    prior. gcs.config.randomize has the details; threats, fleet and sensor stay as written.
+    """
+
+    prior: Literal["informative", "uniform"]
+    targets: int = Field(5, ge=1, le=50)
+
+
 class WorldConfig(StrictModel):
     """Everything the search world contains."""
 
@@ -222,6 +234,7 @@ class WorldConfig(StrictModel):
     threats: list[ThreatZone] = []
     targets: list[TargetConfig] = []
     sensor: SensorConfig = SensorConfig()
+    randomize: RandomWorld | None = None
 
     @model_validator(mode="after")
     def _unique_ids(self) -> WorldConfig:

@@ -20,6 +20,7 @@ import numpy as np
 
 from gcs.config import Scenario, ScenarioError, load_scenario
 from gcs.config.loader import resolve_scenario_path
+from gcs.config.randomize import apply_randomization
 from gcs.engines.experiment_metrics import HEADLINE_METRICS, check_metrics
 from gcs.engines.experiment_spec import ExperimentSpec, format_value, toml_value
 
@@ -134,7 +135,8 @@ def plan_sweep(spec: ExperimentSpec, scenario_dir: Path | None = None) -> SweepP
                 "the direct engine runs flocking or search missions",
             )
         for i, seed in enumerate(seeds):
-            tasks.append(RunTask(config.index, i, seed, scenario.model_copy(update={"seed": seed})))
+            run_scenario = apply_randomization(scenario.model_copy(update={"seed": seed}))
+            tasks.append(RunTask(config.index, i, seed, run_scenario))
     metrics = list(spec.metrics) or list(HEADLINE_METRICS[base.mission])
     try:
         check_metrics(metrics, base.mission)

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from gcs.config import load_scenario
+from gcs.config.randomize import randomized_search_scenario
 from gcs.engines.direct_search import run_direct_search
 from gcs.engines.results import SEARCH_SUMMARY_KEYS, read_results
-from vehicles_sim.world.randomize import randomized_search_scenario
 
 # 4 UAVs x 2 km swath x 0.1 km/s; plus the 4 initial footprints (pi km^2 each) and a
 # discretization allowance: a cell counts when its centre is under the footprint, so the

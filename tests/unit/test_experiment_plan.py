@@ -229,6 +229,26 @@ def test_search_definitions_cover_every_planner() -> None:
         }
 
 
+@pytest.mark.parametrize("name", ["search_planners", "search_uniform_prior"])
+def test_search_definitions_draw_a_new_world_per_seed_shared_by_every_planner(name: str) -> None:
+    plan = plan_sweep(resolve_spec(name, runs=3, duration_s=60.0))
+    worlds: dict[int, list[tuple[float, float]]] = {}
+    for t in plan.tasks:
+        assert t.scenario.world is not None and t.scenario.search is not None
+        targets = [tg.pos_ne_m for tg in t.scenario.world.targets]
+        # common random numbers: every planner searches the same world for a seed
+        assert worlds.setdefault(t.seed, targets) == targets
+        informative = name == "search_planners"
+        assert len(t.scenario.search.prior) == (5 if informative else 0)
+        # the same world the simulator and the control center get from the file + seed
+        again = load_scenario("search", [*plan.spec.override_strings(), f"seed={t.seed}"])
+        assert again.world is not None
+        assert [tg.pos_ne_m for tg in again.world.targets] == targets
+    assert len({tuple(v) for v in worlds.values()}) == 3
+    paper = [tg.pos_ne_m for tg in load_scenario("search").world.targets]  # type: ignore[union-attr]
+    assert all(v != paper for v in worlds.values())
+
+
 def test_toml_dotted_keys_quoted_or_not_mean_the_same(tmp_path: Path) -> None:
     quoted = tmp_path / "quoted.toml"
     quoted.write_text(

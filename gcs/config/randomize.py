@@ -7,6 +7,10 @@ uniform: the same motion mix, true starts uniform over the free area, and the co
 center's prior is uniform (prior_p = targets / free cells, no blobs; certainty decays since
 targets may move). Everything is drawn from one seed; threats, fleet and sensor are the base
 scenario's.
+
+A scenario asks for this with [world.randomize] (prior, targets); apply_randomization draws
+from scenario.seed, so the simulator (truth) and the control center (prior), each loading the
+same file and overrides, agree on the world, and every seed of a sweep is a new world.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ def randomized_search_scenario(
     prior: Literal["informative", "uniform"],
     seed: int,
     n_targets: int = 5,
+    rename: bool = True,
 ) -> Scenario:
     """A copy of base with n_targets random targets and the matching prior."""
     if base.world is None or base.search is None:
@@ -111,6 +116,18 @@ def randomized_search_scenario(
             update={"prior": [], "prior_p": n_targets / len(free), "certainty_decay_s": 3600.0}
         )
     world = base.world.model_copy(update={"targets": targets})
-    return base.model_copy(
-        update={"world": world, "search": search, "name": f"{base.name}-{prior}-{seed}"}
+    name = f"{base.name}-{prior}-{seed}" if rename else base.name
+    return base.model_copy(update={"world": world, "search": search, "name": name})
+
+
+def apply_randomization(scenario: Scenario) -> Scenario:
+    """The scenario with its [world.randomize] drawn from its seed (unchanged without one).
+
+    Idempotent: the draw depends only on the seed and the threats, never on earlier targets.
+    """
+    spec = scenario.world.randomize if scenario.world is not None else None
+    if spec is None:
+        return scenario
+    return randomized_search_scenario(
+        scenario, spec.prior, scenario.seed, spec.targets, rename=False
     )
