@@ -89,9 +89,9 @@ def _lookup(data: Any, loc: tuple[Any, ...]) -> Any:
 
 
 def scenario_from_dict(data: Mapping[str, Any], source: str = "<scenario>") -> Scenario:
-    """Validate a raw mapping; the first error becomes a ScenarioError."""
+    """Validate a raw mapping (the first error becomes a ScenarioError); draw a random world."""
     try:
-        return Scenario.model_validate(dict(data))
+        scenario = Scenario.model_validate(dict(data))
     except ValidationError as exc:
         err = exc.errors()[0]
         loc = tuple(p for p in err.get("loc", ()) if not (isinstance(p, str) and p in _TAGS))
@@ -104,6 +104,10 @@ def scenario_from_dict(data: Mapping[str, Any], source: str = "<scenario>") -> S
         if err.get("type") == "extra_forbidden":
             reason = "unknown field"
         raise ScenarioError(source, field, value, reason) from None
+    try:
+        return apply_randomization(scenario)  # [world.randomize]: targets drawn from the seed
+    except ValueError as exc:
+        raise ScenarioError(source, "world.randomize", "{...}", str(exc)) from None
 
 
 _TAGS = {"explicit", "random", "grid"}
@@ -129,4 +133,4 @@ def load_scenario(
     except UnicodeDecodeError as exc:
         raise ScenarioError(source, "<file>", None, f"not UTF-8 text: {exc}") from None
     data = apply_overrides(data, overrides)
-    return apply_randomization(scenario_from_dict(data, source))
+    return scenario_from_dict(data, source)
