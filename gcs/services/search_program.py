@@ -114,7 +114,15 @@ class SearchProgram:
         self.violations = 0
         self._inside: dict[VehicleId, bool] = {}
         self._last_pos: dict[VehicleId, tuple[float, float, float]] = {}
-        self.tracks: dict[str, list[Any]] = {"t_s": [], "uav_pos_ned_m": [], "uav_ids": []}
+        # planned: per sample, the UAVs (numeric ids) the newest decision planned for; a lost
+        # UAV leaves it and the rest re-partition the area (search_controller)
+        self.tracks: dict[str, list[Any]] = {
+            "t_s": [],
+            "uav_pos_ned_m": [],
+            "uav_ids": [],
+            "planned": [],
+        }
+        self._planned: list[int] = []
         self._ids: list[VehicleId] = []
         self._vehicle_minus_mission = 0.0
         self._untap = cc.ingest.tap("SWARM_SEARCH_OBS", self._on_obs)
@@ -297,6 +305,7 @@ class SearchProgram:
         assert self.planner is not None
         states = {s.id.numeric: self._search_state(s) for s in uavs}
         self._absorb(await self.planner.call("decide", self.mission_time(), states))
+        self._planned = sorted(states)
 
     def _guide(self, uavs: list[VehicleState]) -> None:
         t = self.mission_time()
@@ -350,6 +359,7 @@ class SearchProgram:
         self.sink.metric(t, {k: v[-1] for k, v in s.items()})
         by_id = {u.id: u.pos_ned_m for u in self._uavs()}
         self.tracks["t_s"].append(t)
+        self.tracks["planned"].append(list(self._planned))
         self.tracks["uav_pos_ned_m"].append(
             [list(np.round(by_id[v], 1)) if v in by_id else [math.nan] * 3 for v in self._ids]
         )

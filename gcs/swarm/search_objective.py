@@ -170,18 +170,18 @@ class _Context:
     flat_full: NDArray[np.int64]
     flat_delta: NDArray[np.int64]
     lo: int
-    hi_i: int
-    hi_j: int
-    new_full: Array
-    new_delta: Array
+    hi_ij: NDArray[np.int64]
+    zero_cell: int
     pair_inc: Array
     blocked: NDArray[np.bool_]
-    r_origin: tuple[float, float]
+    r_origin: Array
     r_inv: float
-    r_rows: int
+    r_max: Array
     r_cols: int
-    circ_a: Array
-    circ_b: Array
+    circ_c: NDArray[np.complex128]
+    flight_s: Array
+    ref_c: NDArray[np.complex128] | None
+    ref_scale: Array
     pair_i: NDArray[np.int64]
     pair_j: NDArray[np.int64]
     h_now: Array
@@ -209,26 +209,37 @@ def _context(problem: SearchProblem) -> _Context:
     now = problem.pos_ne_m
     vi, vj = vertex_index(now, problem.area.cell_size_m)
     now_idx = grid.index(vi, vj, reach)
+    # padding entries of the delta stencil get an offset so large that clamping sends them to
+    # the zero cell appended after the grid (zero_cell)
+    zero_cell = grid.size
+    flat_delta = np.where(_new_in_row(flat_delta) > 0, flat_delta, 1 << 40)
+    w = problem.weights
+    ref_c = None
+    ref_scale = np.zeros(problem.n_uav)
+    if problem.ref_ne_m is not None and problem.ref_weight is not None and w.w_track > 0.0:
+        ref_c = problem.ref_ne_m[..., 0] + 1j * problem.ref_ne_m[..., 1]
+        ref_scale = problem.ref_weight / problem.step_m**2
     out = _Context(
         grid=grid,
-        value=grid.embed(problem.cell_value),
+        value=np.append(grid.embed(problem.cell_value).reshape(-1), 0.0),
         hormone=hormone,
         terminal=grid.embed(problem.terminal, fill="edge").reshape(-1),
         flat_full=flat_full,
         flat_delta=flat_delta,
         lo=-reach - 1,
-        hi_i=problem.area.cells_x + reach,
-        hi_j=problem.area.cells_y + reach,
-        new_full=np.ones(len(flat_full)),
-        new_delta=_new_in_row(flat_delta),
+        hi_ij=np.array([problem.area.cells_x + reach, problem.area.cells_y + reach]),
+        zero_cell=zero_cell,
         pair_inc=_pair_incidence(problem.n_uav, ii, jj),
         blocked=blocked.reshape(-1),
-        r_origin=(origin[0] - res, origin[1] - res),
+        r_origin=np.array([origin[0] - res, origin[1] - res]),
         r_inv=1.0 / res,
-        r_rows=blocked.shape[0],
+        r_max=np.array([blocked.shape[0] - 1, blocked.shape[1] - 1], dtype=float),
         r_cols=blocked.shape[1],
-        circ_a=np.concatenate([fwd, fwd]),
-        circ_b=np.concatenate([side, -side]),
+        # left and right loiter circles, as (forward + i side) offsets in the body frame
+        circ_c=np.concatenate([fwd, fwd]) + 1j * np.concatenate([side, -side]),
+        flight_s=(problem.step_m / problem.speed_m_s * problem.horizon)[None, :],
+        ref_c=ref_c,
+        ref_scale=ref_scale[None, :],
         pair_i=ii,
         pair_j=jj,
         h_now=hormone[now_idx],
@@ -260,12 +271,13 @@ def _move_lut(cols: int) -> NDArray[np.int64]:
     return lut
 
 
-def _raster_hits(ctx: _Context, north: Array, east: Array) -> NDArray[np.bool_]:
+def _raster_hits(ctx: _Context, z: NDArray[np.complex128]) -> NDArray[np.bool_]:
+    """Forbidden-raster lookups for points north + i east (any shape)."""
+    zr = np.ascontiguousarray(z).view(np.float64).reshape(*z.shape, 2)
     # clamp in floats, then truncate: for values >= 0 truncation is floor, and anything
     # below the first row/column clamps to it either way (fmax/fmin: NaN lands on row 0)
-    r = np.fmin(np.fmax((north - ctx.r_origin[0]) * ctx.r_inv, 0.0), ctx.r_rows - 1)
-    c = np.fmin(np.fmax((east - ctx.r_origin[1]) * ctx.r_inv, 0.0), ctx.r_cols - 1)
-    return ctx.blocked[r.astype(np.int64) * ctx.r_cols + c.astype(np.int64)]
+    rc = np.fmin(np.fmax((zr - ctx.r_origin) * ctx.r_inv, 0.0), ctx.r_max).astype(np.int64)
+    return ctx.blocked[rc[..., 0] * ctx.r_cols + rc[..., 1]]
 
 
 def candidate_tracks(problem: SearchProblem, u: Array) -> ArcTrack:
@@ -324,72 +336,60 @@ def evaluate(problem: SearchProblem, u: Array, scratch: UnionScratch | None = No
     head = np.exp(1j * problem.heading_rad)[:, None] * np.cumprod(rot, axis=2)  # end headings
     step_c = head * (half / rot)  # chord * e^(i mid heading) of each sub-arc
     z = (problem.pos_ne_m[:, 0] + 1j * problem.pos_ne_m[:, 1])[:, None] + np.cumsum(step_c, 2)
-    sn, se = z.real, z.imag
+    zr = z.view(np.float64).reshape(b, n, -1, 2)  # (B, N, M, [north, east]), no copy
     h_end = problem.heading_rad[:, None] + np.cumsum(np.repeat(sub, s, axis=2), axis=2)
     # footprint cells: vertex of each sample, full disc at the first, deltas after
-    inv = 1.0 / problem.area.cell_size_m
-    vi = np.floor(sn * inv + 0.5).astype(np.int64)
-    vj = np.floor(se * inv + 0.5).astype(np.int64)
+    v = np.floor(zr * (1.0 / problem.area.cell_size_m) + 0.5).astype(np.int64)
+    v = np.minimum(np.maximum(v, ctx.lo), ctx.hi_ij) + ctx.grid.pad
     cols = ctx.grid.cols
-    base = (np.minimum(np.maximum(vi, ctx.lo), ctx.hi_i) + ctx.grid.pad) * cols + (
-        np.minimum(np.maximum(vj, ctx.lo), ctx.hi_j) + ctx.grid.pad
-    )
+    base = v[..., 0] * cols + v[..., 1]
     # a sample moves at most one vertex per axis (sub-arcs <= one cell): one diff of the flat
     # index, looked up, gives the delta stencil's move index 3 * di + dj + 4
     move = ctx.move_lut[np.diff(base, axis=2) + (cols + 1)]
     first = base[:, :, :1, None] + ctx.flat_full
     rest = base[:, :, 1:, None] + ctx.flat_delta[move]
-    entries = np.concatenate([first.reshape(b, n, -1), rest.reshape(b, n, -1)], axis=2)
-    values = ctx.value[entries]  # (B, N, K): every footprint cell of each UAV's track
-    # JT + JF + coverage over the union of every footprint of the candidate (erratum
-    # 6.43/6.44): the owner table counts each cell once per candidate; per UAV, the stencil's
-    # new cells (padding masked) less an equal share of what the union removed.
-    new = np.concatenate(
-        [
-            np.broadcast_to(ctx.new_full, (b, n, len(ctx.new_full))),
-            ctx.new_delta[move].reshape(b, n, -1),
-        ],
-        axis=2,
+    # the delta stencil's padding carries a huge offset: clamped, it lands on the zero cell
+    # appended after the grid, so it adds nothing to any sum and shares no real cell's key
+    entries = np.minimum(
+        np.concatenate([first.reshape(b, n, -1), rest.reshape(b, n, -1)], axis=2), ctx.zero_cell
     )
-    own = (values * new).sum(axis=2)  # (B, N): each UAV's new cells, step by step
-    # the exact union over every track (a turning track re-enters cells a step or two back;
-    # padding repeats cells; UAVs share cells); the difference is charged to all UAVs equally
-    reward = union_sum(entries.reshape(b, -1), values.reshape(b, -1), ctx.grid.size, scratch)
+    values = ctx.value[entries]  # (B, N, K): every new footprint cell of each UAV's track
+    # JT + JF + coverage over the union of every footprint of the candidate (erratum
+    # 6.43/6.44): the owner table counts each cell once per candidate (a turning track
+    # re-enters cells a step or two back; UAVs share cells); per UAV, its own new cells less an
+    # equal share of what the union removed.
+    own = values.sum(axis=2)
+    reward = union_sum(entries.reshape(b, -1), values.reshape(b, -1), ctx.zero_cell + 1, scratch)
     own = own - ((own.sum(axis=1) - reward) / n)[:, None]
-    pts_n = sn[:, :, s - 1 :: s]
-    pts_e = se[:, :, s - 1 :: s]
-    psi_pts = h_end[:, :, s - 1 :: s]
+    zp = z[:, :, s - 1 :: s]  # track points
     # JC1: hormone along the whole track (erratum 6.45: sum, not a telescoping difference)
     jc1_u = (ctx.h_now[None, :, None] - ctx.hormone[base[:, :, s - 1 :: s]]).sum(axis=2)
     # JC2: penalize close, same-heading pairs of distinct UAVs (erratum 6.47), half to each
     jc2_u = np.zeros((b, n))
     if n > 1:
         ii, jj = ctx.pair_i, ctx.pair_j
-        d = np.hypot(pts_n[:, ii] - pts_n[:, jj], pts_e[:, ii] - pts_e[:, jj])
+        psi_pts = h_end[:, :, s - 1 :: s]
+        d = np.abs(zp[:, ii] - zp[:, jj])
         theta = psi_pts[:, ii] - psi_pts[:, jj]
         f_o = np.exp(d * (-w.r0 / w.footprint_diameter_m)) * (0.5 + 0.5 * np.cos(theta))
         jc2_u = -0.5 * (f_o.sum(axis=2) @ ctx.pair_inc)
     # C: flight time (6.49, constant at fixed speed) plus the turn cost that makes it useful
-    cost_u = (problem.step_m / problem.speed_m_s * p)[None, :] + w.turn_cost_s_per_rad * np.abs(
-        dpsi
-    ).sum(axis=2)
+    cost_u = ctx.flight_s + w.turn_cost_s_per_rad * np.abs(dpsi).sum(axis=2)
     # terminal value at each UAV's end cell (the border repeats the edge values)
     term_u = ctx.terminal[ctx.term_offset[None, :] + base[:, :, -1]]
     # coverage completion: squared distance to the sweep reference, in steps^2
-    if problem.ref_ne_m is not None and problem.ref_weight is not None and w.w_track > 0.0:
-        err = (pts_n - problem.ref_ne_m[None, :, :, 0]) ** 2
-        err += (pts_e - problem.ref_ne_m[None, :, :, 1]) ** 2
-        track_u = -err.sum(axis=2) * (problem.ref_weight / problem.step_m**2)[None, :]
+    if ctx.ref_c is not None:
+        dz = zp - ctx.ref_c
+        track_u = -(np.square(dz.real) + np.square(dz.imag)).sum(axis=2) * ctx.ref_scale
     else:
         track_u = np.zeros((b, n))
     # constraints: forbidden samples; a final pose whose two loiter circles are both blocked
-    c, si = head[:, :, -1, None].real, head[:, :, -1, None].imag
-    cn = sn[:, :, -1, None] + ctx.circ_a * c - ctx.circ_b * si
-    ce = se[:, :, -1, None] + ctx.circ_a * si + ctx.circ_b * c
-    m = sn.shape[2]
-    hits = _raster_hits(ctx, np.concatenate([sn, cn], 2), np.concatenate([se, ce], 2))
+    # (circle points: end position + end heading (unit complex) x (forward + i side) offsets)
+    circles = z[:, :, -1:] + head[:, :, -1:] * ctx.circ_c
+    m = z.shape[2]
+    hits = _raster_hits(ctx, np.concatenate([z, circles], axis=2))
     count, circ = hits[:, :, :m].sum(axis=2), hits[:, :, m:]
-    half_c = len(ctx.circ_a) // 2
+    half_c = len(ctx.circ_c) // 2
     trapped = circ[:, :, :half_c].any(axis=2) & circ[:, :, half_c:].any(axis=2)
     viol_u = (count + trapped).astype(float)
     j_u = own + w.w3 * (jc1_u + w.alpha_c * jc2_u) - w.w4 * cost_u + term_u + w.w_track * track_u

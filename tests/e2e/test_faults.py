@@ -15,6 +15,7 @@ import pytest
 from gcs.config import load_scenario
 from gcs.config.loader import resolve_scenario_path
 from gcs.engines.run import run_mavlink
+from gcs.swarm.search_controller import searchable_cells
 
 pytestmark = [pytest.mark.anyio, pytest.mark.slow]
 
@@ -69,3 +70,61 @@ async def test_lossy_delayed_network_mission_completes(tmp_path: Path) -> None:
     assert summary["min_uav_pair_distance_m"] > 100.0
     # no contact (rovers are ~2 m long); the lattice itself degrades: see bench/faults.py
     assert summary["min_ugv_pair_distance_m"] > 1.0
+
+
+SEARCH_FAST = [
+    "time_scale=40",
+    "sim.physics_hz=10",
+    "sim.offboard_loss_s=10",
+    "link.gcs_failsafe_timeout_s=40",
+    "link.heartbeat_timeout_s=40",
+]
+
+
+async def test_search_uav_dies_the_rest_replan_and_it_rejoins(tmp_path: Path) -> None:
+    """Issue 7: a UAV dies mid-search; the other three re-partition the area and keep
+    searching; when it returns it is planned for again and flies its share."""
+    overrides = [
+        *SEARCH_FAST,
+        "duration_s=2400",
+        'faults=[{kind="vehicle_down", vehicle_kind="uav", index=1, '
+        "start_s=600.0, duration_s=900.0}]",
+    ]
+    scenario = load_scenario("search", overrides)
+    summary, series, extra = await run_mavlink(
+        scenario, resolve_scenario_path("search"), overrides, tmp_path
+    )
+    events = extra["mavlink"]["events"]
+    dead = "0-2"  # index 1 of the UAVs in sysid order (sysid_base 1)
+    assert [e for e in events if e["kind"] == "lost" and e["vehicle"] == dead], events
+    assert [e for e in events if e["kind"] == "found" and e["vehicle"] == dead], events
+    tracks = series["tracks"]
+    tt = np.asarray(tracks["t_s"])
+    planned = [sorted(p) for p in tracks["planned"]]
+    everyone = sorted({i for p in planned for i in p})
+    assert len(everyone) == 4 and 2 in everyone
+    three = np.array([len(p) == 3 and 2 not in p for p in planned])
+    assert three.sum() >= 10, "the search never re-planned without the dead UAV"
+    t_out = tt[three]
+    # the others kept searching through the outage: coverage grew by at least half what
+    # three UAVs' swaths could add (0.6 km^2/s) over that time
+    t = np.asarray(series["t_s"])
+    cov = np.asarray(series["coverage_fraction"])
+    a, b = np.searchsorted(t, t_out.min()), np.searchsorted(t, t_out.max())
+    sc = load_scenario("search")
+    assert sc.world is not None
+    cells = int(
+        searchable_cells(sc.world.area, sc.world.threats, sc.uav.airframe.cruise_alt_m).sum()
+    )
+    gained_km2 = (cov[b] - cov[a]) * cells * (sc.world.area.cell_size_m / 1000.0) ** 2
+    # (new ground only: a third of the three swaths' 0.6 km^2/s is plenty)
+    assert gained_km2 > 0.3 * 0.6 * (t[b] - t[a]), (gained_km2, t[b] - t[a])
+    # back: planned for again, and flying its plans (not loitering: > 5 km from where it
+    # reappeared within the rest of the mission)
+    back = np.flatnonzero([len(p) == 4 for p in planned] & (tt > t_out.max()))
+    assert len(back) >= 5, "the UAV was never planned for again"
+    k = tracks["uav_ids"].index(dead)
+    pos = np.array([tracks["uav_pos_ned_m"][i][k] for i in back], dtype=float)
+    assert np.isfinite(pos).all()
+    assert np.linalg.norm(pos[:, :2] - pos[0, :2], axis=1).max() > 5000.0
+    assert summary["threat_violations"] == 0
