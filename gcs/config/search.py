@@ -106,6 +106,7 @@ class SearchConfig(StrictModel):
     pursue_range_m: float = Field(20000.0, gt=0.0)
     pursue_min_value: float = Field(0.05, ge=0.0)
     pursue_max_s: float = Field(1200.0, gt=0.0)
+    pursue_total_max_s: float = Field(1200.0, gt=0.0)
     pursue_eta_s: float = Field(1800.0, ge=0.0)
     lane_mass_weight: float = Field(1.0, ge=0.0)
     alpha_c: float = Field(1.0, ge=0.0)

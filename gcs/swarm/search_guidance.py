@@ -13,7 +13,9 @@ so each UAV gets one of three roles every decision (search.completion = "sweep")
 - pursue: an unfound prior target is worth a trip and no route reaches it within pursue_eta_s.
   Value of target l to UAV i is max over 4 km blocks of (reward left in the block - beta *
   distance), beta = w1 / pursue_range_m; targets go to UAVs by a Hungarian assignment, one
-  each, sticky; a UAV that has chased one target for pursue_max_s gives it up. The plan's end
+  each, sticky; a UAV that has chased one target for pursue_max_s gives it up, and once all
+  UAVs together have chased it for pursue_total_max_s nobody is sent after it again (a hard
+  target is left to the sweeps rather than handed from UAV to UAV). The plan's end
   is scored by that value-to-go.
 - free: the UAV's strip is done. If another UAV still has a long undone route, the free UAV
   takes the share of it that makes both finish together (when that saves minutes); otherwise
@@ -104,6 +106,7 @@ class SearchGuidance:
         self.blocks = BlockGrid.build(area)
         self.uavs = [_Uav() for _ in strips]
         self._last_s: float | None = None
+        self._chase_total_s: dict[int, float] = {}
 
     # -- routes ---------------------------------------------------------------------------
     def _set_route(self, u: _Uav, route: Route) -> None:
@@ -203,6 +206,7 @@ class SearchGuidance:
         for u in self.uavs:
             if u.target is not None:
                 u.chase_s[u.target] = u.chase_s.get(u.target, 0.0) + dt_s
+                self._chase_total_s[u.target] = self._chase_total_s.get(u.target, 0.0) + dt_s
         if not live:
             for u in self.uavs:
                 u.target = None
@@ -223,7 +227,8 @@ class SearchGuidance:
                 value[:, c] = -np.inf
         for i, u in enumerate(self.uavs):
             for c, k in enumerate(live):
-                if u.chase_s.get(k, 0.0) > cfg.pursue_max_s:
+                spent = self._chase_total_s.get(k, 0.0) > cfg.pursue_total_max_s
+                if spent or u.chase_s.get(k, 0.0) > cfg.pursue_max_s:
                     value[i, c] = -np.inf
                 elif u.target == k:
                     value[i, c] += _STICKY_BONUS

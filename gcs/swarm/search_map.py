@@ -34,6 +34,7 @@ Array = NDArray[np.float64]
 _P_FLOOR = 1e-7
 _PF_FLOOR = 1e-9
 _ASSOCIATE_MIN_MASS = 0.2
+_ASSOCIATE_PRIOR_SPREADS = 2.0
 
 
 @dataclass(frozen=True)
@@ -196,7 +197,7 @@ class SearchMap:
                     break
             pos = (float(center[0]), float(center[1]))
             if known is None:
-                prior_id = self._associate(center)
+                prior_id = self._associate(center, t_s)
                 det = Detection(
                     id=len(self._detections),
                     cell=int(cell),
@@ -223,8 +224,15 @@ class SearchMap:
             out.append(det)
         return out
 
-    def _associate(self, center: Array) -> str | None:
-        """Mark the prior target this detection most likely is as found."""
+    def _associate(self, center: Array, t_s: float) -> str | None:
+        """Mark the prior target this detection most likely is as found.
+
+        First by belief mass near the detection; failing that, by the prior alone: the
+        unresolved target whose prior (moved by its motion model) puts the detection within
+        _ASSOCIATE_PRIOR_SPREADS spreads, nearest first. Without the fallback a moving target
+        whose particles were wrongly ruled out near it stays "unfound" after it is detected,
+        and UAVs pursue its belief for the rest of the mission.
+        """
         best, best_mass = None, _ASSOCIATE_MIN_MASS
         for tb in self.targets:
             if tb.resolved:
@@ -232,6 +240,14 @@ class SearchMap:
             m = tb.mass_near(center, self.cfg.detection_gate_m)
             if m >= best_mass:
                 best, best_mass = tb, m
+        if best is None:
+            best_d = _ASSOCIATE_PRIOR_SPREADS
+            for tb in self.targets:
+                if tb.resolved:
+                    continue
+                d = tb.prior_distance(center, t_s)
+                if d <= best_d:
+                    best, best_d = tb, d
         if best is None:
             return None
         best.resolved = True

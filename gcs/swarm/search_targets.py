@@ -13,6 +13,8 @@ an observed cell c is weighted by Pd/Pf (report) or (1-Pd)/(1-Pf) (no report); a
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -175,6 +177,26 @@ class TargetBelief:
         cells = self.cells()
         ok = cells >= 0
         return np.bincount(cells[ok], weights=self.weight[ok], minlength=n_cells)
+
+    def prior_distance(self, pos_ne_m: Array, t_s: float) -> float:
+        """How many prior spreads pos is from where the prior alone puts the target at t_s.
+
+        The prior predictive, not the particles: a moving target's particles can all be
+        ruled out near the truth by misses (sample impoverishment), so a real detection of it
+        may find no particle mass nearby. Spread: sigma, plus the distance a random tour can
+        cover (speed x elapsed time), plus 5 % of a deterministic track's length.
+        """
+        b = self.blob
+        dt = max(0.0, t_s - b.t0_s)
+        centre = np.asarray(b.center_ne_m, dtype=float)
+        spread = b.sigma_m
+        if b.motion == "deterministic" and b.heading_deg is not None:
+            h = math.radians(b.heading_deg)
+            centre = centre + b.speed_m_s * dt * np.array([math.cos(h), math.sin(h)])
+            spread += 0.05 * b.speed_m_s * dt
+        elif b.motion == "random_tour":
+            spread += b.speed_m_s * dt
+        return float(np.linalg.norm(np.asarray(pos_ne_m, dtype=float)[:2] - centre) / spread)
 
     def mass_near(self, pos_ne_m: Array, radius_m: float) -> float:
         """Probability mass within radius_m of a point."""

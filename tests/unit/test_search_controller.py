@@ -121,3 +121,38 @@ def test_layers_and_detections_from_observations_only(scenario: Scenario) -> Non
     assert ctrl.certainty()[i, j] == pytest.approx(1 - 0.1**8)
     assert ctrl.coverage_fraction() == pytest.approx(len(cells) / ctrl.searchable.sum())
     assert ctrl.tracks()[1].shape == (8, 3)
+
+
+def test_a_prior_target_is_pursued_for_a_bounded_total_time(scenario: Scenario) -> None:
+    # one prior target in the middle that is never found (no observations arrive): each UAV
+    # gives it up after pursue_max_s, and after pursue_total_max_s of pursuit by anyone it is
+    # left to the sweeps instead of being handed from UAV to UAV
+    assert scenario.search is not None
+    blob = {"id": "TX", "center_ne_m": (25000.0, 25000.0), "sigma_m": 500.0}
+    cfg = scenario.search.model_validate(
+        {
+            **scenario.search.model_dump(),
+            "prior": [blob],
+            "pursue_eta_s": 0.0,
+            "pursue_max_s": 100.0,
+            "pursue_total_max_s": 200.0,
+        }
+    )
+    sc = scenario.model_copy(update={"search": cfg})
+    ctrl = _controller(sc)
+    states = _states(sc)
+    chase: dict[int, int] = {}
+    pursuing = []
+    for k in range(30):
+        ctrl.decide(20.0 * k, states)
+        now = [i for i, m in ctrl.modes.items() if m == "pursue"]
+        pursuing.append(len(now))
+        for i in now:
+            chase[i] = chase.get(i, 0) + 1
+    period = cfg.decision_period_s
+    assert sum(pursuing) > 0, "nobody pursued the prior target"
+    assert max(pursuing) == 1  # one UAV per target
+    assert sum(pursuing) * period <= cfg.pursue_total_max_s + 2 * period
+    assert all(n * period <= cfg.pursue_max_s + 2 * period for n in chase.values())
+    assert len(chase) >= 2  # handed over once, then given up
+    assert pursuing[-5:] == [0] * 5

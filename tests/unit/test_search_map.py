@@ -180,3 +180,41 @@ def test_prior_belief_that_gathers_on_a_detection_is_resolved() -> None:
     assert m.targets[0].resolved
     assert m.detections()[0].prior_id == "T9"
     assert m.unfound_probability()[cell] == 0.0
+
+
+def test_detection_of_a_moving_target_its_particles_miss_is_associated_by_the_prior() -> None:
+    # a random tour (2 m/s) from (3000, 3000), sigma 300 m; at t = 1000 s it is detected
+    # 2.5 km away, where no particle is (the belief was last aged at t = 0; in a mission the
+    # same happens when misses rule the particles out near the truth). The prior predictive
+    # (sigma + speed x elapsed = 2.3 km) covers the spot: the detection is T5.
+    blob = PriorBlob(
+        id="T5", center_ne_m=(3000.0, 3000.0), sigma_m=300.0, motion="random_tour", speed_m_s=2.0
+    )
+    m = _map(SearchConfig(prior_p=1e-4, prior=[blob], particles=400))
+    spot = (3000.0 + 2500.0 / math.sqrt(2.0), 3000.0 + 2500.0 / math.sqrt(2.0))
+    assert m.targets[0].mass_near(np.array(spot), 1500.0) == 0.0
+    cells = AREA.disc_cells(spot, 1000.0)
+    cell = int(AREA.cell_of([spot])[0])
+    for k in range(12):
+        m.ingest(1000.0 + k, cells, cells == cell)
+    det = m.detections()
+    assert len(det) == 1 and det[0].prior_id == "T5"
+    assert m.targets[0].resolved
+    # the same detection at t = 0 is 8 spreads from the prior: an unknown target
+    early = _map(SearchConfig(prior_p=1e-4, prior=[blob], particles=400))
+    for k in range(12):
+        early.ingest(float(k), cells, cells == cell)
+    assert early.detections()[0].prior_id is None
+
+
+def test_detection_far_outside_every_prior_stays_unassociated() -> None:
+    blob = PriorBlob(id="T1", center_ne_m=(2000.0, 2000.0), sigma_m=300.0)
+    m = _map(SearchConfig(prior_p=1e-3, prior=[blob], particles=400))
+    spot = (8250.0, 8250.0)  # 29 prior sigmas away
+    cells = AREA.disc_cells(spot, 1000.0)
+    cell = int(AREA.cell_of([spot])[0])
+    for k in range(12):
+        m.ingest(float(k), cells, cells == cell)
+    det = m.detections()
+    assert len(det) == 1 and det[0].prior_id is None
+    assert not m.targets[0].resolved
