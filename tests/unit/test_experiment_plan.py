@@ -229,7 +229,7 @@ def test_search_definitions_cover_every_planner() -> None:
         }
 
 
-@pytest.mark.parametrize("name", ["search_planners", "search_uniform_prior"])
+@pytest.mark.parametrize("name", ["search_planners_random", "search_uniform_prior"])
 def test_search_definitions_draw_a_new_world_per_seed_shared_by_every_planner(name: str) -> None:
     plan = plan_sweep(resolve_spec(name, runs=3, duration_s=60.0))
     worlds: dict[int, list[tuple[float, float]]] = {}
@@ -238,7 +238,7 @@ def test_search_definitions_draw_a_new_world_per_seed_shared_by_every_planner(na
         targets = [tg.pos_ne_m for tg in t.scenario.world.targets]
         # common random numbers: every planner searches the same world for a seed
         assert worlds.setdefault(t.seed, targets) == targets
-        informative = name == "search_planners"
+        informative = name == "search_planners_random"
         assert len(t.scenario.search.prior) == (5 if informative else 0)
         # the same world the simulator and the control center get from the file + seed
         again = load_scenario("search", [*plan.spec.override_strings(), f"seed={t.seed}"])
@@ -247,6 +247,15 @@ def test_search_definitions_draw_a_new_world_per_seed_shared_by_every_planner(na
     assert len({tuple(v) for v in worlds.values()}) == 3
     paper = [tg.pos_ne_m for tg in load_scenario("search").world.targets]  # type: ignore[union-attr]
     assert all(v != paper for v in worlds.values())
+
+
+def test_paper_search_definition_keeps_table_6_2_targets() -> None:
+    plan = plan_sweep(resolve_spec("search_planners", runs=2, duration_s=60.0))
+    paper = load_scenario("search").world
+    assert paper is not None
+    for t in plan.tasks:
+        assert t.scenario.world is not None
+        assert t.scenario.world.targets == paper.targets
 
 
 def test_toml_dotted_keys_quoted_or_not_mean_the_same(tmp_path: Path) -> None:
