@@ -78,6 +78,7 @@ class FlockingProgram:
         self.planner: PlannerProcess | None = None
         self.keeper: OffboardKeeper | None = None
         self.recorder = FlockingRecorder(self.cfg.d_m, self.cfg.range_m)
+        self._last_metric_t = -math.inf
         self.origin = GeoOrigin(scenario.home.lat_deg, scenario.home.lon_deg, scenario.home.alt_m)
         self.clock = MissionClock(cc)
         self._sink: MissionSink = NullSink()
@@ -357,6 +358,39 @@ class FlockingProgram:
                     self._velocity_setpoint(s.id, (vn, ve, vd))
             await self.cc.clock.sleep(period)
 
+    def _aligned(
+        self, ugvs: list[VehicleState], uavs: list[VehicleState]
+    ) -> tuple[float, np.ndarray, np.ndarray]:
+        """The fleet's states at one common mission time, for metrics.
+
+        Telemetry arrives late (network delay) and unevenly (loss): comparing it with the
+        leader *now*, or rovers whose states are seconds apart in age with each other, would
+        measure the network, not the flock (a 1 s delay alone reads as 25 m of leader error).
+        The common time is the median of the states' own times (vehicle clock -> mission
+        time); each state is carried to it along its velocity (ages differ by a telemetry
+        period or a lost packet or two, so the correction is short).
+        """
+        now = self.mission_time()
+
+        def own_time(s: VehicleState) -> float:
+            if s.pos_time_s is None:
+                return now
+            return min(now, self.clock.vehicle_to_mission(s.id, s.pos_time_s))
+
+        t_ugv = np.array([own_time(s) for s in ugvs])
+        t = float(np.median(t_ugv))
+        t = max(t, self._last_metric_t)  # keep sample times increasing
+        self._last_metric_t = t
+        ugv_pos = np.array([s.pos_ned_m[:2] for s in ugvs], dtype=float)
+        ugv_vel = np.array([s.vel_ned_m_s[:2] for s in ugvs], dtype=float)
+        ugv_pos = ugv_pos + ugv_vel * (t - t_ugv)[:, None]
+        uav_pos = np.array([s.pos_ned_m for s in uavs], dtype=float).reshape(-1, 3)
+        if len(uavs):
+            t_uav = np.array([own_time(s) for s in uavs])
+            uav_vel = np.array([s.vel_ned_m_s for s in uavs], dtype=float)
+            uav_pos = uav_pos + uav_vel * (t - t_uav)[:, None]
+        return t, ugv_pos, uav_pos
+
     async def _metrics_loop(self) -> None:
         next_t = self.mission_time()
         while True:
@@ -364,11 +398,9 @@ class FlockingProgram:
             ugvs = self._usable(VehicleKind.UGV)
             uavs = self._usable(VehicleKind.UAV)
             if ugvs:
-                t = self.mission_time()
+                t, ugv_pos, uav_pos = self._aligned(ugvs, uavs)
                 lp, lv = self.controller.leader_state(t)
-                uav_pos = np.array([s.pos_ned_m for s in uavs], dtype=float).reshape(-1, 3)
                 uav_speed = np.array([uav_state_row(s)[0] for s in uavs], dtype=float)
-                ugv_pos = np.array([s.pos_ned_m[:2] for s in ugvs], dtype=float)
                 self.tracks["t_s"].append(t)
                 self.tracks["ugv_pos_ne_m"].append(np.round(ugv_pos, 2).tolist())
                 self.tracks["uav_pos_ned_m"].append(np.round(uav_pos, 1).tolist())
