@@ -146,6 +146,10 @@ class FlockingConfig(StrictModel):
     safety_distance_m: float = Field(11.0, ge=0.0)
     n_tau: int = Field(3, ge=1)
     delay_compensation: bool = True
+    # each plan (and group centre) is sent this many times back to back: a plan goes out once
+    # per control period, so one lost datagram costs a rover a whole period of plan; with
+    # independent loss p the chance a plan never arrives is p^copies (the rover drops repeats)
+    plan_copies: int = Field(2, ge=1, le=5)
     samples_per_step: int = Field(1, ge=1, le=20)
     consensus_weight: float = Field(1.0, ge=0.0)
     consensus_scale_m_s: float | None = Field(None, gt=0.0)

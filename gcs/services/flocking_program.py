@@ -122,12 +122,22 @@ class FlockingProgram:
 
     # -- fleet views -------------------------------------------------------------------------------
     def _usable(self, kind: VehicleKind) -> list[VehicleState]:
+        """Vehicles the flock plans with: connected, or with a position fresher than the
+        liveness timeout. On a lossy link heartbeats go missing for 3.5 s now and then while
+        position telemetry (5-10 Hz) still arrives; dropping such a rover from the plan would
+        also drop it as an obstacle for its neighbours."""
+        now = self.cc.clock.now_s()
+        fresh_s = self.cc.heartbeat_timeout_s
         return [
             s
-            for s in self.cc.store.of_kind(kind)
+            for s in self.cc.store.of_kind(kind, connected_only=False)
             if s.pos_ned_m is not None
             and s.vel_ned_m_s is not None
             and s.clock_offset_s is not None
+            and (
+                s.link_state == LinkState.CONNECTED
+                or (s.pos_received_s is not None and now - s.pos_received_s <= fresh_s)
+            )
         ]
 
     async def _await_fleet(
@@ -218,7 +228,7 @@ class FlockingProgram:
                 [float(x) for x in acc[:, 0]] + [0.0] * (MAX_SEQUENCE - len(acc)),
                 [float(x) for x in acc[:, 1]] + [0.0] * (MAX_SEQUENCE - len(acc)),
             )
-            if self.cc.send(s.id, msg):
+            if self._send_copies(s.id, msg):
                 self.plans_sent += 1
         c = plan.centre
         lat, lon, alt = self.origin.ned_to_geodetic(float(c.pos_ne_m[0]), float(c.pos_ne_m[1]), 0.0)
@@ -229,7 +239,7 @@ class FlockingProgram:
             if stamp_v is None:
                 continue
             stamp_ms = max(0, round(stamp_v * 1000))
-            self.cc.send(
+            self._send_copies(
                 s.id,
                 mav.MAVLink_follow_target_message(
                     stamp_ms,
@@ -245,6 +255,10 @@ class FlockingProgram:
                     0,
                 ),
             )
+
+    def _send_copies(self, vid: VehicleId, msg: mav.MAVLink_message) -> bool:
+        """Send msg plan_copies times (once-per-period messages; see FlockingConfig)."""
+        return any([self.cc.send(vid, msg) for _ in range(self.cfg.plan_copies)])
 
     def _velocity_setpoint(self, vid: VehicleId, vel_ned: tuple[float, float, float]) -> None:
         def factory() -> mav.MAVLink_message:
