@@ -97,6 +97,9 @@ def test_demo_stops_everything_on_ctrl_c(tmp_path: Path) -> None:
             proc.kill()
     assert proc.returncode == 0, rest[-3000:]
     assert "swarmgcs demo: stopped" in rest
-    # nothing left listening: the port is free again
+    # nothing left listening: the port can be bound again (SO_REUSEADDR: connections of the
+    # health check may linger in TIME_WAIT; only a live listener would refuse the bind)
     with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         s.bind(("127.0.0.1", http))
+        s.listen()
