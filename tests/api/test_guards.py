@@ -139,7 +139,11 @@ def test_everything_binds_loopback_by_default() -> None:
 def test_inject_token_refused_off_loopback() -> None:
     async def go() -> None:
         sc = load_scenario("heterogeneous")
-        opts = RuntimeOptions(listen=("127.0.0.1", 0), http=("0.0.0.0", 0), api_token=TOKEN)
+        # an operator's all-interfaces address, refused before anything binds it (no viser
+        # port, and start_faces checks before creating the server): no socket leaves loopback
+        opts = RuntimeOptions(
+            listen=("127.0.0.1", 0), http=("0.0.0.0", 0), api_token=TOKEN, viser_port=None
+        )
         async with GcsRuntime(sc, opts) as rt:
             with pytest.raises(ValueError, match="not loopback"):
                 await start_faces(rt, inject_token=True)

@@ -12,6 +12,7 @@ the vehicle clock (time_boot_ms), not the wall clock, when time_scale != 1.
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any
 
@@ -60,7 +61,7 @@ class Event:
     severity: int = mavlink.MAV_SEVERITY_INFO
 
 
-class FleetBase:
+class FleetBase(ABC):
     """Arrays and per-vehicle logic common to both kinds; subclasses provide the physics."""
 
     kind = "base"
@@ -155,8 +156,9 @@ class FleetBase:
             self.emit(i, "mode", custom_mode)
         return result, reason
 
+    @abstractmethod
     def _enter_mode(self, i: int, mode: int) -> tuple[int, str]:
-        raise NotImplementedError
+        """Enter a PX4 mode as this vehicle kind can (a fixed wing cannot hover): (result, why)."""
 
     def set_home(self, i: int, ned_m: np.ndarray | None) -> None:
         """Home = the given point (ground level) or the vehicle's current position."""
@@ -215,9 +217,9 @@ class FleetBase:
         self._start_item(i)
         self.emit(i, "current", int(self.mission_seq[i]))
 
+    @abstractmethod
     def _start_item(self, i: int) -> None:
         """Configure guidance for the current mission item (subclass does the flying)."""
-        raise NotImplementedError
 
     # ---- per-step bookkeeping (vectorized) ---------------------------------------------------
     def _failsafe_step(self) -> None:
@@ -253,10 +255,10 @@ class FleetBase:
     def _battery_step(self, dt_s: float) -> None:
         self.armed_time_s += np.where(self.armed, dt_s, 0.0)
 
+    @abstractmethod
     def position_ned_m(self) -> np.ndarray:
         """(N, 3) local NED positions."""
-        raise NotImplementedError
 
+    @abstractmethod
     def velocity_ned_m_s(self) -> np.ndarray:
         """(N, 3) local NED velocities."""
-        raise NotImplementedError
