@@ -15,7 +15,7 @@ same file and overrides, agree on the world, and every seed of a sweep is a new 
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -74,6 +74,13 @@ def randomized_search_scenario(
         heading = float(rng.uniform(0.0, 360.0))
         leg = float(rng.uniform(600.0, 1200.0))
         centre = centers[rng.integers(len(centers))] + rng.uniform(-250.0, 250.0, 2)
+        # what the truth and its prior share (the prior knows the motion model and speed)
+        shared: dict[str, Any] = {
+            "id": f"T{k + 1}",
+            "motion": motion,
+            "speed_m_s": speed,
+            "mean_leg_s": leg,
+        }
         if prior == "informative":
             sigma = float(
                 rng.uniform(300.0, 1500.0) if motion == "static" else rng.uniform(500, 2000)
@@ -86,26 +93,16 @@ def randomized_search_scenario(
                 pos = centre
             blobs.append(
                 PriorBlob(
-                    id=f"T{k + 1}",
                     center_ne_m=(float(centre[0]), float(centre[1])),
                     sigma_m=sigma,
-                    motion=motion,  # type: ignore[arg-type]
-                    speed_m_s=speed,
                     heading_deg=heading if motion == "deterministic" else None,
-                    mean_leg_s=leg,
+                    **shared,
                 )
             )
         else:
             pos = centre
         targets.append(
-            TargetConfig(
-                id=f"T{k + 1}",
-                pos_ne_m=(float(pos[0]), float(pos[1])),
-                motion=motion,  # type: ignore[arg-type]
-                speed_m_s=speed,
-                heading_deg=heading,
-                mean_leg_s=leg,
-            )
+            TargetConfig(pos_ne_m=(float(pos[0]), float(pos[1])), heading_deg=heading, **shared)
         )
     if prior == "informative":
         search = base.search.model_copy(

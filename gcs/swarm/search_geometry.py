@@ -146,13 +146,15 @@ class SwathStencil:
 
     full: the vertex disc stencil (k, 2). delta[m]: the cells of the disc after a move m
     (m = 3 (di + 1) + (dj + 1), di, dj in {-1, 0, 1}) that the disc before it lacked, padded to a
-    common width by repeating an entry (a duplicate changes no union). A path sampled at most one
-    cell apart per axis then lists every cell of its footprints' union, with about half the
-    entries of one full disc per sample.
+    common width by repeating an entry (a duplicate changes no union); delta_len[m] says how
+    many leading entries are new cells (0 for no move), for sums that must not see the padding.
+    A path sampled at most one cell apart per axis then lists every cell of its footprints'
+    union, with about half the entries of one full disc per sample.
     """
 
     full: IntArray
     delta: IntArray
+    delta_len: IntArray
     reach: int
 
     @classmethod
@@ -166,14 +168,16 @@ class SwathStencil:
                 # cells the disc gains by moving (di, dj), relative to the new vertex
                 moved = {(a + di, b + dj) for a, b in base}
                 new = sorted((a - di, b - dj) for a, b in moved - base)
-                moves.append(new if new else [(0, 0)])
+                moves.append(new)
         width = max(len(m) for m in moves)
-        delta = np.zeros((9, width, 2), dtype=np.int64)
+        delta = np.zeros((9, width, 2), dtype=np.int64)  # no move: (0, 0), seen already
         for k, m in enumerate(moves):
-            arr = np.asarray(m, dtype=np.int64)
-            delta[k] = arr[np.arange(width) % len(arr)]
+            if m:
+                arr = np.asarray(m, dtype=np.int64)
+                delta[k] = arr[np.arange(width) % len(arr)]
         reach = int(max(np.abs(full).max(), np.abs(delta).max()))
-        return cls(full=full, delta=delta, reach=reach)
+        delta_len = np.array([len(m) for m in moves], dtype=np.int64)
+        return cls(full=full, delta=delta, delta_len=delta_len, reach=reach)
 
     def flat_offsets(self, cols: int) -> tuple[IntArray, IntArray]:
         """The stencils as flat offsets on a grid with `cols` columns: (k,) and (9, width)."""

@@ -212,7 +212,8 @@ def _context(problem: SearchProblem) -> _Context:
     # padding entries of the delta stencil get an offset so large that clamping sends them to
     # the zero cell appended after the grid (zero_cell)
     zero_cell = grid.size
-    flat_delta = np.where(_new_in_row(flat_delta) > 0, flat_delta, 1 << 40)
+    real = np.arange(flat_delta.shape[1])[None, :] < problem.swath.delta_len[:, None]
+    flat_delta = np.where(real, flat_delta, 1 << 40)
     w = problem.weights
     ref_c = None
     ref_scale = np.zeros(problem.n_uav)
@@ -248,18 +249,6 @@ def _context(problem: SearchProblem) -> _Context:
     )
     problem.__dict__["_ctx_cache"] = out
     return out
-
-
-def _new_in_row(flat_delta: NDArray[np.int64]) -> Array:
-    """1.0 for the delta stencil's real entries, 0.0 for its padding (repeats in a row; the
-    whole no-move row, which gains no cell), so per-UAV sums count each new cell once."""
-    new = np.zeros(flat_delta.shape)
-    for r, row in enumerate(flat_delta):
-        if r == 4:
-            continue
-        _, first = np.unique(row, return_index=True)
-        new[r, first] = 1.0
-    return new
 
 
 def _move_lut(cols: int) -> NDArray[np.int64]:

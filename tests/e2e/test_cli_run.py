@@ -21,10 +21,9 @@ import pytest
 from gcs.config import load_scenario
 from gcs.engines.results import FLOCKING_SUMMARY_KEYS, SEARCH_SUMMARY_KEYS
 from gcs.swarm.search_controller import searchable_cells
+from tests.e2e import X40
 
 pytestmark = pytest.mark.slow
-
-FAST = ["sim.offboard_loss_s=10", "link.gcs_failsafe_timeout_s=40", "link.heartbeat_timeout_s=40"]
 
 
 def _run(scenario: str, out: Path, duration_s: float, sets: list[str]) -> dict:
@@ -50,7 +49,7 @@ def test_run_heterogeneous_over_mavlink(tmp_path: Path) -> None:
 
 
 def test_run_search_over_mavlink_finds_all_targets_safely(tmp_path: Path) -> None:
-    doc = _run("search", tmp_path, 3600.0, ["time_scale=40", "sim.physics_hz=10", *FAST])
+    doc = _run("search", tmp_path, 3600.0, X40)
     s = doc["summary"]
     assert doc["engine"] == "mavlink" and set(SEARCH_SUMMARY_KEYS) <= set(s)
     assert s["targets_found"] == 5, s["target_first_detection_s"]

@@ -7,6 +7,7 @@ search of section 6.3.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import signal
 import socket
@@ -14,23 +15,20 @@ import subprocess
 import sys
 import time
 import urllib.request
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
 from tests.conftest import free_tcp_port
+from tests.e2e import X40
 
 pytestmark = pytest.mark.slow
 
-FAST = [
-    "sim.offboard_loss_s=10",
-    "link.gcs_failsafe_timeout_s=40",
-    "link.heartbeat_timeout_s=40",
-    "sim.physics_hz=10",
-]
 
-
-def _start(tmp_path: Path, args: list[str]) -> tuple[subprocess.Popen[str], int]:
+@contextlib.contextmanager
+def _demo(tmp_path: Path, args: list[str]) -> Iterator[tuple[subprocess.Popen[str], int]]:
+    """`swarmgcs demo ARGS` on free ports; killed on the way out if still running."""
     http = free_tcp_port()
     cmd = [sys.executable, "-m", "gcs.cli", "demo", *args]
     cmd += ["--http", f"127.0.0.1:{http}", "--viser-port", str(free_tcp_port())]
@@ -38,7 +36,12 @@ def _start(tmp_path: Path, args: list[str]) -> tuple[subprocess.Popen[str], int]
     proc = subprocess.Popen(
         cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=tmp_path
     )
-    return proc, http
+    try:
+        yield proc, http
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
 
 
 def _read_until(proc: subprocess.Popen[str], marker: str, timeout_s: float) -> str:
@@ -63,9 +66,10 @@ def _get(url: str) -> dict:
 def test_demo_runs_the_search_serves_the_faces_and_exits_after_the_mission(
     tmp_path: Path,
 ) -> None:
-    sets = [a for s in ["duration_s=200", *FAST] for a in ("--set", s)]
-    proc, http = _start(tmp_path, ["--time-scale", "40", "--exit-after-mission", *sets])
-    try:
+    # the time scale goes through the demo's own --time-scale option
+    sets = [x for s in X40 if not s.startswith("time_scale") for x in ("--set", s)]
+    sets += ["--set", "duration_s=200"]
+    with _demo(tmp_path, ["--time-scale", "40", "--exit-after-mission", *sets]) as (proc, http):
         head = _read_until(proc, "Ctrl-C stops everything.", 60.0)
         assert "swarmgcs demo: search" in head
         assert f"http://127.0.0.1:{http}/" in head
@@ -77,24 +81,17 @@ def test_demo_runs_the_search_serves_the_faces_and_exits_after_the_mission(
             time.sleep(0.5)
         assert len(vehicles) == 4
         rest, _ = proc.communicate(timeout=180)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
     assert proc.returncode == 0, rest[-3000:]
     assert "swarmgcs demo: stopped" in rest
 
 
 def test_demo_stops_everything_on_ctrl_c(tmp_path: Path) -> None:
-    proc, http = _start(tmp_path, ["heterogeneous", "--time-scale", "2"])
-    try:
+    with _demo(tmp_path, ["heterogeneous", "--time-scale", "2"]) as (proc, http):
         _read_until(proc, "Ctrl-C stops everything.", 60.0)
         assert _get(f"http://127.0.0.1:{http}/api/v1/health")
         time.sleep(3.0)
         proc.send_signal(signal.SIGINT)
         rest, _ = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
     assert proc.returncode == 0, rest[-3000:]
     assert "swarmgcs demo: stopped" in rest
     # nothing left listening: the port can be bound again (SO_REUSEADDR: connections of the

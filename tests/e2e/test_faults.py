@@ -16,10 +16,23 @@ from gcs.config import load_scenario
 from gcs.config.loader import resolve_scenario_path
 from gcs.engines.run import run_mavlink
 from gcs.swarm.search_controller import searchable_cells
+from tests.e2e import X40
 
 pytestmark = [pytest.mark.anyio, pytest.mark.slow]
 
 TS = 3.0
+
+
+async def _run(name: str, overrides: list[str], tmp_path: Path) -> tuple[dict, dict, dict]:
+    """The scenario over MAVLink with these overrides: (summary, series, extra)."""
+    scenario = load_scenario(name, overrides)
+    return await run_mavlink(scenario, resolve_scenario_path(name), overrides, tmp_path)
+
+
+def _went_and_came_back(extra: dict, vehicle: str) -> None:
+    events = extra["mavlink"]["events"]
+    mine = [e for e in events if e["vehicle"] == vehicle]
+    assert any(e["kind"] == "lost" for e in mine) and any(e["kind"] == "found" for e in mine), mine
 
 
 async def test_rover_dies_flock_reforms_and_it_rejoins(tmp_path: Path) -> None:
@@ -29,14 +42,9 @@ async def test_rover_dies_flock_reforms_and_it_rejoins(tmp_path: Path) -> None:
         'faults=[{kind="vehicle_down", vehicle_kind="ugv", index=3, '
         "start_s=35.0, duration_s=30.0}]",
     ]
+    summary, series, extra = await _run("heterogeneous", overrides, tmp_path)
+    _went_and_came_back(extra, "0-104")
     scenario = load_scenario("heterogeneous", overrides)
-    summary, series, extra = await run_mavlink(
-        scenario, resolve_scenario_path("heterogeneous"), overrides, tmp_path
-    )
-    events = extra["mavlink"]["events"]
-    lost = [e for e in events if e["kind"] == "lost" and e["vehicle"] == "0-104"]
-    found = [e for e in events if e["kind"] == "found" and e["vehicle"] == "0-104"]
-    assert lost and found, [e for e in events if e["vehicle"] == "0-104"]
     t = np.asarray(series["t_s"])
     comps = np.asarray(series["ugv_components"], dtype=float)
     tracks = series["tracks"]
@@ -62,42 +70,25 @@ async def test_lossy_delayed_network_mission_completes(tmp_path: Path) -> None:
     the issue names. The mission must complete with the fleet safe; how much the flocking
     degrades is measured by bench/faults.py (README table), not asserted here."""
     overrides = [f"time_scale={TS}", "duration_s=90", "network.loss=0.3", "network.delay_s=3.0"]
-    scenario = load_scenario("heterogeneous", overrides)
-    summary, _series, extra = await run_mavlink(
-        scenario, resolve_scenario_path("heterogeneous"), overrides, tmp_path
-    )
+    summary, _series, extra = await _run("heterogeneous", overrides, tmp_path)
     assert extra["mavlink"]["vehicles"] == 16
     assert summary["min_uav_pair_distance_m"] > 100.0
     # no contact (rovers are ~2 m long); the lattice itself degrades: see bench/faults.py
     assert summary["min_ugv_pair_distance_m"] > 1.0
 
 
-SEARCH_FAST = [
-    "time_scale=40",
-    "sim.physics_hz=10",
-    "sim.offboard_loss_s=10",
-    "link.gcs_failsafe_timeout_s=40",
-    "link.heartbeat_timeout_s=40",
-]
-
-
 async def test_search_uav_dies_the_rest_replan_and_it_rejoins(tmp_path: Path) -> None:
     """Issue 7: a UAV dies mid-search; the other three re-partition the area and keep
     searching; when it returns it is planned for again and flies its share."""
     overrides = [
-        *SEARCH_FAST,
+        *X40,
         "duration_s=2400",
         'faults=[{kind="vehicle_down", vehicle_kind="uav", index=1, '
         "start_s=600.0, duration_s=900.0}]",
     ]
-    scenario = load_scenario("search", overrides)
-    summary, series, extra = await run_mavlink(
-        scenario, resolve_scenario_path("search"), overrides, tmp_path
-    )
-    events = extra["mavlink"]["events"]
+    summary, series, extra = await _run("search", overrides, tmp_path)
     dead = "0-2"  # index 1 of the UAVs in sysid order (sysid_base 1)
-    assert [e for e in events if e["kind"] == "lost" and e["vehicle"] == dead], events
-    assert [e for e in events if e["kind"] == "found" and e["vehicle"] == dead], events
+    _went_and_came_back(extra, dead)
     tracks = series["tracks"]
     tt = np.asarray(tracks["t_s"])
     planned = [sorted(p) for p in tracks["planned"]]

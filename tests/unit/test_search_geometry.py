@@ -148,3 +148,15 @@ def test_escape_circles_pass_through_the_pose_at_radius_r() -> None:
     assert right[-1] == pytest.approx([1000.0, 2000.0], abs=1e-9)
     assert np.linalg.norm(right - [1000.0, 2000.0 + R_MIN], axis=1) == pytest.approx(R_MIN)
     assert np.linalg.norm(left - [1000.0, 2000.0 - R_MIN], axis=1) == pytest.approx(R_MIN)
+
+
+def test_swath_delta_rows_list_each_new_cell_once_then_padding() -> None:
+    st = SwathStencil.build(1000.0, 500.0)
+    disc = {tuple(o) for o in st.full.tolist()}
+    for m in range(9):
+        di, dj = m // 3 - 1, m % 3 - 1
+        moved = {(a + di, b + dj) for a, b in disc}
+        want = {(a - di, b - dj) for a, b in moved - disc}  # relative to the new vertex
+        real = [tuple(o) for o in st.delta[m, : st.delta_len[m]].tolist()]
+        assert len(real) == len(set(real)) and set(real) == want
+    assert st.delta_len[4] == 0  # no move gains no cell

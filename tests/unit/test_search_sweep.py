@@ -96,3 +96,16 @@ def test_tracking_seed_converges_onto_a_lane_without_overshoot() -> None:
     assert np.all(np.abs(u) <= 1.0)
     assert abs(offset[-1]) < 150.0
     assert np.all(offset > -50.0)  # never swings far past the lane
+
+
+def test_scalar_route_lookups_match_the_vectorized_ones() -> None:
+    # at1/project1 are tracking_seed's plain-float copies of at/project: same arithmetic
+    route = strip_route(AREA, (0.0, 14000.0), (1000.0, 1000.0, math.radians(45)), 2000.0, 2000.0)
+    rng = np.random.default_rng(2)
+    for s in rng.uniform(-500.0, route.length_m + 500.0, 200):
+        pos, psi = route.at(np.array([s]))
+        assert route.at1(float(s)) == (float(pos[0, 0]), float(pos[0, 1]), float(psi[0]))
+    points, arcs = rng.uniform(0, 20000, (100, 2)), rng.uniform(0, route.length_m, 100)
+    for p, s in zip(points, arcs, strict=True):
+        lo, hi = s - 700.0, s + 1400.0
+        assert route.project1(float(p[0]), float(p[1]), lo, hi) == route.project(p, lo, hi)
