@@ -58,10 +58,17 @@ class TruthLog:
 
 
 def read_truth(path: str | Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """(header, rows) of a truth log."""
+    """(header, rows) of a truth log.
+
+    The simulator may be appending while this reads: a last line without its newline is a
+    write in progress and is left for the next read.
+    """
     header: dict[str, Any] = {}
     rows = []
-    for line in Path(path).read_text(encoding="utf-8").splitlines():
+    text = Path(path).read_text(encoding="utf-8")
+    if not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    for line in text.splitlines():
         if not line.strip():
             continue
         doc = json.loads(line)

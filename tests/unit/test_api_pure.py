@@ -192,3 +192,14 @@ def test_update_text_is_the_documented_message() -> None:
     assert msg["type"] == "update" and msg["seq"] == 7 and msg["t_s"] == 12.346
     assert msg["coalesced"] == 3 and msg["items"] == {"vehicle:0-1": {"id": "0-1"}, "events": []}
     assert json.loads(update_text(1, 0.0, 0, {}))["items"] == {}
+
+
+def test_read_truth_leaves_a_torn_last_line_for_the_next_read(tmp_path) -> None:
+    from vehicles_sim.truth_log import read_truth
+
+    path = tmp_path / "truth.jsonl"
+    path.write_text('{"header": true, "period_s": 1.0}\n{"t_s": 1.0}\n{"t_s": 2.0, "uav_pos')
+    header, rows = read_truth(path)
+    assert header["period_s"] == 1.0 and [r["t_s"] for r in rows] == [1.0]
+    path.write_text(path.read_text() + '_ned_m": []}\n')
+    assert [r["t_s"] for r in read_truth(path)[1]] == [1.0, 2.0]
