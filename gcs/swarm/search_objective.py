@@ -134,12 +134,24 @@ class UnionScratch:
 
     def __init__(self) -> None:
         self._owner = np.zeros(0, dtype=np.int32)
+        self._index: dict[tuple[int, int, int], tuple[NDArray[np.int64], NDArray[np.int32]]] = {}
 
     def table(self, size: int) -> NDArray[np.int32]:
         """An int32 table of at least `size` entries (contents arbitrary)."""
         if self._owner.size < size:
             self._owner = np.zeros(size, dtype=np.int32)
         return self._owner
+
+    def index(self, b: int, m: int, n_keys: int) -> tuple[NDArray[np.int64], NDArray[np.int32]]:
+        """Row offsets (b, 1) into the table and entry ids (b * m,), cached per shape."""
+        key = (b, m, n_keys)
+        out = self._index.get(key)
+        if out is None:
+            if len(self._index) > 64:  # shapes vary little; keep the cache bounded anyway
+                self._index.clear()
+            out = (np.arange(b, dtype=np.int64)[:, None] * n_keys, np.arange(b * m, dtype=np.int32))
+            self._index[key] = out
+        return out
 
 
 def union_sum(
@@ -151,9 +163,10 @@ def union_sum(
     (row, key) survives, and only that entry's value is summed. values has the shape of keys.
     """
     b, m = keys.shape
-    flat = (np.arange(b, dtype=np.int64)[:, None] * n_keys + keys).reshape(-1)
-    ids = np.arange(b * m, dtype=np.int32)
-    table = (scratch or UnionScratch()).table(b * n_keys)
+    scratch = scratch or UnionScratch()
+    offset, ids = scratch.index(b, m, n_keys)
+    flat = (offset + keys).reshape(-1)
+    table = scratch.table(b * n_keys)
     table[flat] = ids
     first = table[flat] == ids
     return np.where(first.reshape(b, m), values, 0.0).sum(axis=1)

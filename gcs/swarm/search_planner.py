@@ -195,7 +195,8 @@ class DeRhcPlanner:
             for i in range(n):
                 for k, g in enumerate(good):
                     trial[i * len(good) + k, i] = g[i]
-            f = per_uav(trial.reshape(len(trial), -1))
+            ev_trial = evaluate(problem, trial.reshape(len(trial), -1), self._scratch)
+            f = ev_trial.penalized_cost_uav()
             f_now = f[-1]
             nfev += len(trial)
             pick = u.copy()
@@ -204,10 +205,13 @@ class DeRhcPlanner:
                 k = int(np.argmin(rows))
                 if rows[k] < f_now[i]:
                     pick[i] = good[k][i]
-            both = evaluate(problem, np.stack([pick.reshape(-1), u.reshape(-1)]), self._scratch)
-            nfev += 2
-            cost = both.penalized_cost()
-            u, ev = (pick, both.row(0)) if cost[0] < cost[1] else (u, both.row(1))
+            if np.array_equal(pick, u):  # no swap raised J (the common case): u is scored
+                ev = ev_trial.row(len(trial) - 1)
+            else:
+                both = evaluate(problem, np.stack([pick.reshape(-1), u.reshape(-1)]), self._scratch)
+                nfev += 2
+                cost = both.penalized_cost()
+                u, ev = (pick, both.row(0)) if cost[0] < cost[1] else (u, both.row(1))
         if ev is None:
             ev = evaluate(problem, u.reshape(1, -1), self._scratch)
         if ev.violations[0] > 0:

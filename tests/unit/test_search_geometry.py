@@ -116,9 +116,15 @@ def test_union_sum_counts_each_key_once_per_row() -> None:
     rng = np.random.default_rng(1)
     keys = rng.integers(0, 50, (7, 40))
     values = rng.random(50)
-    got = union_sum(keys, values[keys], 50, UnionScratch())
+    scratch = UnionScratch()
+    got = union_sum(keys, values[keys], 50, scratch)
     want = [values[np.unique(k)].sum() for k in keys]
     assert got == pytest.approx(want)
+    # the scratch's cached indices serve other shapes too, and a reused table stays exact
+    for b, m in ((3, 40), (7, 11), (7, 40)):
+        keys = rng.integers(0, 50, (b, m))
+        want = [values[np.unique(k)].sum() for k in keys]
+        assert union_sum(keys, values[keys], 50, scratch) == pytest.approx(want)
 
 
 def test_forbidden_raster_blocks_the_grown_zone_and_outside_the_box() -> None:

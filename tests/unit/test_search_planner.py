@@ -236,3 +236,50 @@ def test_random_and_greedy_steps_stay_feasible_next_to_a_zone(seed: int) -> None
     for planner in (RandomPlanner(np.random.default_rng(seed)), GreedyPlanner()):
         res = planner.plan(pr)
         assert res.evaluation.violations[0] == 0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_plan_reports_the_evaluation_of_the_plan_it_returns(seed: int) -> None:
+    # guide and previous plan seed the per-UAV polish; whether it swaps rows or not, the
+    # reported evaluation must be the returned plan's own
+    rng = np.random.default_rng(seed)
+    value = rng.random(AREA.n_cells)
+    pr = _problem(
+        [(8000.0, 8000.0), (9000.0, 12000.0), (20000.0, 25000.0)],
+        [0.0, 0.5, 2.0],
+        value=value,
+        w3=0.1,
+    )
+    guide = rng.uniform(-1.0, 1.0, (3, 5))
+    prev = rng.uniform(-1.0, 1.0, (3, 5))
+    res = DeRhcPlanner(SearchConfig().de, np.random.default_rng(seed)).plan(pr, prev, guide)
+    want = evaluate(pr, res.u.reshape(1, -1))
+    assert res.evaluation.j == pytest.approx(want.j, rel=1e-12)
+    assert res.evaluation.j_uav == pytest.approx(want.j_uav, rel=1e-12)
+    assert res.evaluation.violations == pytest.approx(want.violations)
+
+
+def test_polish_swaps_in_a_better_seed_row_and_reports_its_evaluation(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # a DE that returns "fly straight": the guide (turn right toward the value) must be swapped
+    # in by the polish, and the evaluation reported must be that of the swapped plan
+    import gcs.swarm.search_planner as planner_mod
+    from gcs.swarm.de import DeResult
+
+    value = np.zeros(AREA.n_cells)
+    centers = AREA.cell_centers_ne_m()
+    value[(centers[:, 1] > 11000.0) & (np.abs(centers[:, 0] - 12000.0) < 4000.0)] = 1.0
+    pr = _problem([(10000.0, 10000.0)], [0.0], value=value)
+
+    def straight(objective, lower, upper, n_blocks, rng, **kw):  # type: ignore[no-untyped-def]
+        x = np.zeros(len(lower))
+        return DeResult(x, float(objective(x[None]).sum()), x[None], np.zeros(1), 1, np.zeros(1))
+
+    monkeypatch.setattr(planner_mod, "minimize_de_blocks", straight)
+    guide = np.full((1, 5), 1.0)
+    res = DeRhcPlanner(SearchConfig().de, np.random.default_rng(0)).plan(pr, None, guide)
+    assert np.array_equal(res.u, guide)
+    want = evaluate(pr, guide.reshape(1, -1))
+    assert res.evaluation.j == pytest.approx(want.j, rel=1e-12)
+    assert res.evaluation.j[0] > evaluate(pr, np.zeros((1, 5))).j[0]
