@@ -107,6 +107,11 @@ class UavGuidanceConfig(StrictModel):
     goto_speed_increase_m_s: float = Field(10.0, ge=0.0)
     radial_gain: float = Field(1.5, gt=0.0)
     altitude_time_constant_s: float = Field(10.0, gt=0.0)
+    # over a network: carry each UAV's telemetry state from its stamp to when the new command
+    # acts (Smith predictor, gcs/swarm/uav_prediction); the downlink delay is the UAV's measured
+    # telemetry latency (symmetric links) unless downlink_delay_s sets it
+    predict_states: bool = True
+    downlink_delay_s: float | None = Field(None, ge=0.0)
 
 
 class FlockingConfig(StrictModel):

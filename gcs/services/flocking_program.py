@@ -38,6 +38,7 @@ from gcs.services.planner_process import PlannerProcess
 from gcs.swarm.delay_buffers import UgvStatus
 from gcs.swarm.flocking_controller import FlockingController, UavStates, UgvPlan
 from gcs.swarm.flocking_metrics import FlockingRecorder
+from gcs.swarm.uav_prediction import LatencyEstimator
 
 log = logging.getLogger(__name__)
 
@@ -74,6 +75,7 @@ class FlockingProgram:
         # Guidance and the leader's path are cheap and stateless: computed here. The RHC (with
         # its status buffer and input-buffer replica) lives in the planner process.
         self.controller = FlockingController(self.cfg, scenario.ugv, scenario.uav, seed)
+        self._uav_latency = LatencyEstimator()
         self._planner_args = (self.cfg, scenario.ugv, scenario.uav, seed)
         self.planner: PlannerProcess | None = None
         self.keeper: OffboardKeeper | None = None
@@ -362,15 +364,32 @@ class FlockingProgram:
             uavs = self._usable(VehicleKind.UAV)
             plan = self.last_plan
             if uavs and plan is not None:
+                now = self.mission_time()
                 states = UavStates(
                     np.array([s.id.numeric for s in uavs], dtype=np.int64),
                     np.array([uav_state_row(s) for s in uavs], dtype=float),
                 )
-                cmd = self.controller.guide_uavs(self.mission_time(), states, plan.centre)
+                stamps = np.array([self._state_time(s, now) for s in uavs])
+                fixed = self.cfg.uav.downlink_delay_s
+                for s, t in zip(uavs, stamps, strict=True):
+                    self._uav_latency.observe(s.id.numeric, float(t), now)
+                down = np.array(
+                    [
+                        fixed if fixed is not None else self._uav_latency.estimate(s.id.numeric)
+                        for s in uavs
+                    ]
+                )
+                cmd = self.controller.guide_uavs(now, states, plan.centre, stamps, down)
                 for row, s in enumerate(uavs):
                     vn, ve, vd = (float(x) for x in cmd.vel_ned_m_s[row])
                     self._velocity_setpoint(s.id, (vn, ve, vd))
             await self.cc.clock.sleep(period)
+
+    def _state_time(self, s: VehicleState, now: float) -> float:
+        """The mission time a state was measured at (its vehicle stamp; now if it has none)."""
+        if s.pos_time_s is None:
+            return now
+        return min(now, self.clock.vehicle_to_mission(s.id, s.pos_time_s))
 
     def _aligned(
         self, ugvs: list[VehicleState], uavs: list[VehicleState]
@@ -387,9 +406,7 @@ class FlockingProgram:
         now = self.mission_time()
 
         def own_time(s: VehicleState) -> float:
-            if s.pos_time_s is None:
-                return now
-            return min(now, self.clock.vehicle_to_mission(s.id, s.pos_time_s))
+            return self._state_time(s, now)
 
         t_ugv = np.array([own_time(s) for s in ugvs])
         t = float(np.median(t_ugv))

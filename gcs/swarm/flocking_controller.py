@@ -46,6 +46,7 @@ from gcs.swarm.delay_buffers import (
 from gcs.swarm.leader import LeaderPath
 from gcs.swarm.rhc_flocking import RhcPlanner, shift_plan
 from gcs.swarm.uav_guidance import GuidanceParams, UavCommand, guide_uavs
+from gcs.swarm.uav_prediction import CommandHistory, UavModel, predict_states
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -103,6 +104,8 @@ class FlockingController:
         self.speed_max_m_s = ugv.speed_max_m_s
         self.leader = LeaderPath.from_config(cfg.leader)
         self.guidance = GuidanceParams.from_config(cfg.uav, uav.airframe)
+        self.uav_model = UavModel.from_airframe(uav.airframe)
+        self.uav_commands = CommandHistory()
         self.planner: RhcPlanner | ApfPlanner
         if cfg.optimizer == "apf":
             self.planner = ApfPlanner(cfg, ugv.accel_max_m_s2, ugv.speed_max_m_s)
@@ -228,16 +231,32 @@ class FlockingController:
         now_s: float,
         uavs: UavStates,
         centre: UgvCentre | Sequence[UgvCentre | None] | None,
+        stamps_s: Array | None = None,
+        downlink_s: Array | None = None,
     ) -> UavCommand:
         """Velocity-vector commands for the UAVs given the centre each one knows.
 
-        With delay compensation the centre is extrapolated from its stamp to now (6.2.5.3);
-        otherwise it is used as received. A UAV with no centre holds its course.
+        With delay compensation the centre is extrapolated from its stamp (6.2.5.3). Where the
+        states carry their own stamps (stamps_s, mission time; telemetry over a network), each
+        is first carried forward to when the new command takes effect, now + downlink_s,
+        through the commands already sent (uav_prediction: a Smith predictor; without it the
+        orbit over the UGVs widens with the round-trip delay), and the centre is extrapolated
+        to that same time. A UAV with no centre holds its course.
         """
         m = len(uavs.ids)
         centres = [centre] * m if centre is None or isinstance(centre, UgvCentre) else list(centre)
         if len(centres) != m:
             raise ValueError(f"guide_uavs got {len(centres)} centres for {m} UAVs")
+        state = np.asarray(uavs.state, dtype=float)
+        ids = np.asarray(uavs.ids, dtype=np.int64)
+        t_act = np.full(m, now_s)
+        if stamps_s is not None and self.cfg.uav.predict_states and m:
+            down = np.zeros(m) if downlink_s is None else np.asarray(downlink_s, dtype=float)
+            t_act = now_s + down
+            cmd_t, cmd = self.uav_commands.arrays(ids)
+            state = predict_states(
+                state, np.asarray(stamps_s, dtype=float), t_act, cmd_t, cmd, down, self.uav_model
+            )
         cp = np.zeros((m, 2))
         cv = np.zeros((m, 2))
         known = np.ones(m, dtype=bool)
@@ -246,16 +265,20 @@ class FlockingController:
                 known[k] = False
                 continue
             if self.cfg.delay_compensation:
-                cp[k], cv[k] = c.predict(now_s)
+                cp[k], cv[k] = c.predict(float(t_act[k]))
             else:
                 cp[k], cv[k] = c.pos_ne_m, c.vel_ne_m_s
         # Unknown centre: aim the guidance at a point far ahead on the current course.
-        state = np.asarray(uavs.state, dtype=float)
         ahead = 10.0 * self.guidance.r_circle_m
         cp[~known] = state[~known, 3:5] + ahead * np.stack(
             [np.cos(state[~known, 2]), np.sin(state[~known, 2])], axis=-1
         )
-        return guide_uavs(state, cp, cv, self.guidance, priority=np.asarray(uavs.ids))
+        out = guide_uavs(state, cp, cv, self.guidance, priority=ids)
+        if stamps_s is not None:
+            self.uav_commands.record(
+                ids, now_s, np.column_stack([out.speed_m_s, out.gamma_rad, out.chi_rad])
+            )
+        return out
 
     def _replica_for(self, ids: IntArray) -> FleetInputBuffer:
         """The control center's model of the UGVs' input buffers, rebuilt if the fleet changed."""
