@@ -27,6 +27,7 @@ KEYS = (
     ("velocity_mismatch_m_s", "vel mismatch (m/s)"),
     ("leader_following_error_m", "leader err (m)"),
     ("min_ugv_pair_distance_m", "min UGV pair (m)"),
+    ("min_ugv_pair_distance_all_m", "min pair, whole run (m)"),
     ("ugv_components", "components"),
     ("uav_center_distance_m", "UAV-centre (m)"),
 )

@@ -16,6 +16,7 @@ FLOCKING_SUMMARY_KEYS = (
     "velocity_mismatch_m_s",
     "leader_following_error_m",
     "min_ugv_pair_distance_m",
+    "min_ugv_pair_distance_all_m",
     "ugv_components",
     "uav_center_distance_m",
     "min_uav_pair_distance_m",

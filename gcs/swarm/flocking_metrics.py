@@ -134,6 +134,11 @@ def uav_metrics(uav_pos_ned_m: Array, centre_ne_m: Array) -> dict[str, Any]:
     }
 
 
+def _finite_min(v: Array) -> float | None:
+    v = v[np.isfinite(v)]
+    return float(v.min()) if len(v) else None
+
+
 @dataclass
 class FlockingRecorder:
     """Accumulates samples and control-step times; builds the series and the summary."""
@@ -207,6 +212,11 @@ class FlockingRecorder:
             "velocity_mismatch_m_s": mean("velocity_mismatch_m_s"),
             "leader_following_error_m": mean("leader_following_error_m"),
             "min_ugv_pair_distance_m": minimum("min_ugv_pair_distance_m"),
+            # the whole mission, transient included (the spawn and lossy links bring pairs
+            # far closer in the first seconds than in the steady state)
+            "min_ugv_pair_distance_all_m": _finite_min(
+                np.array([s.get("min_ugv_pair_distance_m", np.nan) for s in self.samples])
+            ),
             "ugv_components": int(np.max(comps)) if len(comps) else None,
             "uav_center_distance_m": mean("uav_center_distance_m"),
             "min_uav_pair_distance_m": minimum("min_uav_pair_distance_m"),

@@ -94,6 +94,20 @@ def test_recorder_summary_has_the_design_keys_and_uses_the_last_30_s() -> None:
     assert s["leader_following_error_m"] == pytest.approx(0.0, abs=1e-9)
     assert s["ugv_components"] == 1
     assert s["uav_center_distance_m"] == pytest.approx(382.0)
+    assert s["min_ugv_pair_distance_all_m"] == pytest.approx(s["min_ugv_pair_distance_m"])
     assert s["control_step_ms_median"] == pytest.approx(4.0)
     series = rec.series()
     assert len(series["t_s"]) == 101 and series["uav_speed_min_m_s"][0] == 110
+
+
+def test_whole_run_min_pair_sees_the_transient_the_steady_window_does_not() -> None:
+    rec = FlockingRecorder(D, R)
+    lattice = _hexagon(D)
+    for k in range(61):
+        pos = lattice.copy()
+        if k == 2:  # a close pass early in the run
+            pos[1] = pos[0] + np.array([3.0, 0.0])
+        rec.record(float(k), pos, np.zeros((7, 2)), np.zeros(2), np.zeros(2), None, None)
+    s = rec.summary()
+    assert s["min_ugv_pair_distance_m"] == pytest.approx(D)
+    assert s["min_ugv_pair_distance_all_m"] == pytest.approx(3.0)
