@@ -65,16 +65,10 @@ class Commander:
         timeout_s: float = 0.5,
         retries: int = 3,
         min_wall_timeout_s: float = 0.1,
-        rtt_s: Callable[[VehicleId], float | None] | None = None,
-        rtt_factor: float = 1.5,
     ) -> None:
         self.sender = sender
         self.clock = clock
         self.timeout_s = timeout_s
-        # a link's measured round trip (TIMESYNC) stretches the wait per attempt: on a 3 s
-        # each-way link a fixed 0.5 s would resend into an ACK that is already on its way
-        self.rtt_s = rtt_s
-        self.rtt_factor = rtt_factor
         self.retries = retries
         self.min_wall_timeout_s = min_wall_timeout_s
         self._pending: dict[tuple[VehicleId, int], list[asyncio.Future]] = defaultdict(list)
@@ -92,13 +86,8 @@ class Commander:
             if not fut.done():
                 fut.set_result(msg)
 
-    def attempt_wait_s(self, vid: VehicleId | None = None) -> float:
-        """Wall seconds to wait for one attempt's ACK: the timeout, or longer on a slow link."""
-        sim = self.timeout_s
-        rtt = self.rtt_s(vid) if self.rtt_s is not None and vid is not None else None
-        if rtt is not None and math.isfinite(rtt):
-            sim = max(sim, self.rtt_factor * rtt)
-        return max(self.clock.wall_s(sim), self.min_wall_timeout_s)
+    def _wait_s(self) -> float:
+        return max(self.clock.wall_s(self.timeout_s), self.min_wall_timeout_s)
 
     async def command(
         self,
@@ -124,7 +113,7 @@ class Commander:
                 attempts += 1
                 if not self.sender.send(vid, msg):
                     return self._done(vid, command, "NOT_CONNECTED", None, attempts, None)
-                deadline = loop.time() + self.attempt_wait_s(vid)
+                deadline = loop.time() + self._wait_s()
                 while True:
                     try:
                         got = await asyncio.wait_for(
@@ -135,7 +124,7 @@ class Commander:
                     if got.result == mav.MAV_RESULT_IN_PROGRESS:
                         fut = loop.create_future()
                         self._pending[key].append(fut)
-                        deadline = loop.time() + 10 * self.attempt_wait_s(vid)
+                        deadline = loop.time() + 10 * self._wait_s()
                         continue
                     ack = got
                     break

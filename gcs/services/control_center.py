@@ -81,7 +81,7 @@ class ControlCenter:
             for _ in range(self.n_links)
         ]
         self.transports: list[UdpTransport] = []
-        self.commander = Commander(self, self.ingest, self.clock, rtt_s=self._rtt_s)
+        self.commander = Commander(self, self.ingest, self.clock)
         self.setpoints = SetpointStreams(self, self.clock)
         self.timesync = TimeSync(self.store, self.ingest, self, self.clock)
         rate = telemetry_hz if telemetry_hz is not None else scenario.sim.telemetry_hz
@@ -161,11 +161,6 @@ class ControlCenter:
             return None
         host, _, port = rec.peer.rpartition(":")
         return host, int(port)
-
-    def _rtt_s(self, vid: VehicleId) -> float | None:
-        """The link's measured round trip to vid (TIMESYNC, simulated seconds), if known."""
-        rec = self.store.record(vid)
-        return None if rec is None else rec.extra.get("timesync_rtt_s")
 
     def vehicle_now(self, vid: VehicleId, at_s: float | None = None) -> float | None:
         """A vehicle's clock now (or at our time at_s), from the time-sync offset estimate."""

@@ -73,8 +73,15 @@ async def test_lossy_delayed_network_mission_completes(tmp_path: Path) -> None:
     summary, _series, extra = await _run("heterogeneous", overrides, tmp_path)
     assert extra["mavlink"]["vehicles"] == 16
     assert summary["min_uav_pair_distance_m"] > 100.0
-    # no contact (rovers are ~2 m long); the lattice itself degrades: see bench/faults.py
+    # no contact in the steady state (rovers are ~2 m long); the lattice degrades and the
+    # transient comes closer: see bench/faults.py ("min pair, whole run")
     assert summary["min_ugv_pair_distance_m"] > 1.0
+    # the UAVs' Smith predictor keeps their orbit over the group at ~1.3 r_circle through a
+    # 6 s round trip (guided from the stale states it widened to 2.5 r_circle)
+    sc = load_scenario("heterogeneous", overrides)
+    assert sc.flocking is not None
+    r_circle = sc.uav.airframe.v_min_m_s / sc.flocking.uav.omega_circle_rad_s
+    assert summary["uav_center_distance_m"] < 1.6 * r_circle
 
 
 async def test_search_uav_dies_the_rest_replan_and_it_rejoins(tmp_path: Path) -> None:

@@ -255,22 +255,3 @@ async def test_timesync_estimates_clock_offset() -> None:
         await _wait_for(lambda: cc.store.state(vid).extra.get("clock_synced") == 1.0)
         assert cc.store.state(vid).clock_offset_s == pytest.approx(vehicle_lag_s, abs=0.05)
         peer.close()
-
-
-@pytest.mark.anyio
-async def test_command_wait_stretches_with_the_measured_round_trip() -> None:
-    # a 3 s each-way link (6 s round trip) must not be retried every 0.5 s
-    async with ControlCenter(_scenario(time_scale=1.0), listen=("127.0.0.1", 0)) as cc:
-        peer = await RawPeer(21).open(cc.addresses[0])
-        peer.heartbeat()
-        vid = VehicleId(0, 21)
-        await _wait_for(lambda: cc.store.state(vid) is not None)
-        base = cc.commander.attempt_wait_s(vid)
-        assert base == pytest.approx(cc.commander.timeout_s)
-        rec = cc.store.record(vid)
-        assert rec is not None
-        rec.extra["timesync_rtt_s"] = 6.0
-        assert cc.commander.attempt_wait_s(vid) == pytest.approx(1.5 * 6.0)
-        rec.extra["timesync_rtt_s"] = 0.01  # a fast link keeps the configured timeout
-        assert cc.commander.attempt_wait_s(vid) == pytest.approx(base)
-        peer.close()
