@@ -134,11 +134,6 @@ def uav_metrics(uav_pos_ned_m: Array, centre_ne_m: Array) -> dict[str, Any]:
     }
 
 
-def _finite_min(v: Array) -> float | None:
-    v = v[np.isfinite(v)]
-    return float(v.min()) if len(v) else None
-
-
 @dataclass
 class FlockingRecorder:
     """Accumulates samples and control-step times; builds the series and the summary."""
@@ -192,16 +187,17 @@ class FlockingRecorder:
         t = np.array([s["t_s"] for s in self.samples])
         win = t >= t[-1] - STEADY_WINDOW_S
 
-        def col(key: str) -> Array:
-            return np.array([s.get(key, np.nan) for s in self.samples], dtype=float)[win]
+        def col(key: str, whole_run: bool = False) -> Array:
+            v = np.array([s.get(key, np.nan) for s in self.samples], dtype=float)
+            return v if whole_run else v[win]
 
         def mean(key: str) -> float | None:
             v = col(key)
             v = v[np.isfinite(v)]
             return float(v.mean()) if len(v) else None
 
-        def minimum(key: str) -> float | None:
-            v = col(key)
+        def minimum(key: str, whole_run: bool = False) -> float | None:
+            v = col(key, whole_run)
             v = v[np.isfinite(v)]
             return float(v.min()) if len(v) else None
 
@@ -214,9 +210,7 @@ class FlockingRecorder:
             "min_ugv_pair_distance_m": minimum("min_ugv_pair_distance_m"),
             # the whole mission, transient included (the spawn and lossy links bring pairs
             # far closer in the first seconds than in the steady state)
-            "min_ugv_pair_distance_all_m": _finite_min(
-                np.array([s.get("min_ugv_pair_distance_m", np.nan) for s in self.samples])
-            ),
+            "min_ugv_pair_distance_all_m": minimum("min_ugv_pair_distance_m", whole_run=True),
             "ugv_components": int(np.max(comps)) if len(comps) else None,
             "uav_center_distance_m": mean("uav_center_distance_m"),
             "min_uav_pair_distance_m": minimum("min_uav_pair_distance_m"),

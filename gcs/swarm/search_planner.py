@@ -205,13 +205,12 @@ class DeRhcPlanner:
                 k = int(np.argmin(rows))
                 if rows[k] < f_now[i]:
                     pick[i] = good[k][i]
-            if np.array_equal(pick, u):  # no swap raised J (the common case): u is scored
-                ev = ev_trial.row(len(trial) - 1)
-            else:
-                both = evaluate(problem, np.stack([pick.reshape(-1), u.reshape(-1)]), self._scratch)
-                nfev += 2
-                cost = both.penalized_cost()
-                u, ev = (pick, both.row(0)) if cost[0] < cost[1] else (u, both.row(1))
+            ev = ev_trial.row(len(trial) - 1)  # the DE plan u, scored in the same batch
+            if not np.array_equal(pick, u):  # swaps were made: keep them if J rose in context
+                ev_pick = evaluate(problem, pick.reshape(1, -1), self._scratch)
+                nfev += 1
+                if ev_pick.penalized_cost()[0] < ev.penalized_cost()[0]:
+                    u, ev = pick, ev_pick
         if ev is None:
             ev = evaluate(problem, u.reshape(1, -1), self._scratch)
         if ev.violations[0] > 0:

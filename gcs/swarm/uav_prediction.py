@@ -14,16 +14,16 @@ State rows are [v, gamma, chi, north, east, down] as in uav_guidance.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from gcs.config.vehicles import UavAirframe
+from gcs.config.vehicles import G_M_S2, UavAirframe
+from gcs.swarm.search_geometry import wrap_pi
 
 Array = NDArray[np.float64]
-
-G_M_S2 = 9.80665
 
 
 @dataclass(frozen=True)
@@ -94,10 +94,6 @@ class CommandHistory:
         return t, c
 
 
-def _wrap(a: Array) -> Array:
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
-
-
 def predict_states(
     state: Array,
     t0_s: Array,
@@ -142,7 +138,7 @@ def predict_states(
             -model.gamma_rate_max_rad_s,
             model.gamma_rate_max_rad_s,
         )
-        chi_dot = np.clip(model.omega_chi_1_s * _wrap(c[:, 2] - chi), -chi_lim, chi_lim)
+        chi_dot = np.clip(model.omega_chi_1_s * wrap_pi(c[:, 2] - chi), -chi_lim, chi_lim)
         # midpoint rule for the position: the velocity at the middle of the sub-step
         vm, gm, cm = v + 0.5 * h * v_dot, gamma + 0.5 * h * g_dot, chi + 0.5 * h * chi_dot
         x[:, 3] += h * vm * np.cos(gm) * np.cos(cm)
@@ -150,7 +146,7 @@ def predict_states(
         x[:, 5] -= h * vm * np.sin(gm)
         x[:, 0] = v + h * v_dot
         x[:, 1] = gamma + h * g_dot
-        x[:, 2] = _wrap(chi + h * chi_dot)
+        x[:, 2] = wrap_pi(chi + h * chi_dot)
     return x
 
 
@@ -167,16 +163,14 @@ class LatencyEstimator:
             raise ValueError(f"window: need >= 1 sample, got {window}")
         self.window = window
         self._last: dict[int, float] = {}
-        self._ages: dict[int, list[float]] = {}
+        self._ages: dict[int, deque[float]] = {}
 
     def observe(self, uid: int, stamp_s: float, now_s: float) -> None:
         """A state of vehicle uid stamped stamp_s, seen at now_s."""
         if self._last.get(uid) == stamp_s:
             return
         self._last[uid] = stamp_s
-        ages = self._ages.setdefault(uid, [])
-        ages.append(max(0.0, now_s - stamp_s))
-        del ages[: -self.window]
+        self._ages.setdefault(uid, deque(maxlen=self.window)).append(max(0.0, now_s - stamp_s))
 
     def estimate(self, uid: int) -> float:
         """Median first-sight age (0 before any state)."""

@@ -67,6 +67,22 @@ def _wait(pred, timeout_s: float, what: str) -> None:
         time.sleep(0.2)
 
 
+def _wait_completed(db: Path, mid: str, timeout_s: float) -> None:
+    _wait(
+        lambda: _query(db, f"SELECT state FROM missions WHERE id='{mid}'")[0][0] == "completed",
+        timeout_s,
+        f"the resumed mission {mid} to complete",
+    )
+
+
+def _stop(gcs: subprocess.Popen[bytes]) -> None:
+    gcs.send_signal(signal.SIGTERM)
+    try:
+        gcs.wait(20)
+    except subprocess.TimeoutExpired:
+        gcs.kill()
+
+
 @pytest.mark.slow
 def test_sigkill_mid_mission_loses_nothing_and_resumes(tmp_path: Path) -> None:
     port = free_udp_port()
@@ -103,19 +119,9 @@ def test_sigkill_mid_mission_loses_nothing_and_resumes(tmp_path: Path) -> None:
 
         gcs = _gcs(port, data, log, start=False)
         try:
-            _wait(
-                lambda: (
-                    _query(db, f"SELECT state FROM missions WHERE id='{mid}'")[0][0] == "completed"
-                ),
-                120,
-                "the resumed mission to complete",
-            )
+            _wait_completed(db, mid, 120)
         finally:
-            gcs.send_signal(signal.SIGTERM)
-            try:
-                gcs.wait(20)
-            except subprocess.TimeoutExpired:
-                gcs.kill()
+            _stop(gcs)
     text = log.read_text(errors="replace")
     assert "recovery: " + mid + ": resumed running" in text
     rows = _query(db, f"SELECT t_s FROM metrics WHERE mission_id='{mid}' ORDER BY rowid")
@@ -136,14 +142,6 @@ def test_sigkill_mid_mission_loses_nothing_and_resumes(tmp_path: Path) -> None:
 
 
 SEARCH_S = 1200.0
-
-
-def _stop(gcs: subprocess.Popen[bytes]) -> None:
-    gcs.send_signal(signal.SIGTERM)
-    try:
-        gcs.wait(20)
-    except subprocess.TimeoutExpired:
-        gcs.kill()
 
 
 @pytest.mark.slow
@@ -185,13 +183,7 @@ def test_sigkill_mid_search_rebuilds_the_map_and_finishes(tmp_path: Path) -> Non
 
         gcs = _gcs(port, data, log, False, "search", overrides)
         try:
-            _wait(
-                lambda: (
-                    _query(db, f"SELECT state FROM missions WHERE id='{mid}'")[0][0] == "completed"
-                ),
-                150,
-                "the resumed search to complete",
-            )
+            _wait_completed(db, mid, 150)
         finally:
             _stop(gcs)
     assert f"recovery: {mid}: resumed running" in log.read_text(errors="replace")
