@@ -26,11 +26,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcs.config import Scenario, load_scenario
-from gcs.swarm.apf import ApfPlanner
-from gcs.swarm.delay_buffers import UgvStatus
-from gcs.swarm.flocking_controller import FlockingController
-from gcs.swarm.leader import LeaderPath
-from gcs.swarm.rhc_flocking import RhcPlanner, shift_plan
+from gcs.swarm.flocking.apf import ApfPlanner
+from gcs.swarm.flocking.controller import FlockingController
+from gcs.swarm.flocking.delay_buffers import UgvStatus
+from gcs.swarm.flocking.leader import LeaderPath
+from gcs.swarm.flocking.rhc import RhcPlanner, shift_plan
 from vehicles_sim.dynamics import step_ugv
 
 OPTIMIZERS = ("gradient", "memetic", "pso", "apf")

@@ -20,11 +20,11 @@ import time
 import numpy as np
 from scipy.optimize import differential_evolution
 
-import gcs.swarm.search_planner as search_planner
+import gcs.swarm.search.de_rhc as search_planner
 from gcs.config import load_scenario
 from gcs.engines.direct_search import run_direct_search
-from gcs.swarm.search_objective import SearchProblem, penalized
-from gcs.swarm.search_planner import DeRhcPlanner, repair, shift_plan
+from gcs.swarm.search.de_rhc import DeRhcPlanner, repair, shift_plan
+from gcs.swarm.search.objective import SearchProblem, penalized
 
 
 def _record(duration_s: float) -> tuple[list[float], list[float], list[tuple]]:
@@ -37,7 +37,7 @@ def _record(duration_s: float) -> tuple[list[float], list[float], list[tuple]]:
         problems.append((problem, u_prev, guide))
         return orig(self, problem, u_prev, guide)
 
-    import gcs.swarm.search_controller as sc_mod
+    import gcs.swarm.search.controller as sc_mod
 
     orig_decide = sc_mod.SearchController.decide
 

@@ -14,8 +14,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from gcs.config.base import StrictModel
-
-MAX_SEQUENCE_ELEMENTS = 8  # SWARM_ACCEL_SEQUENCE carries up to 8 accelerations
+from gcs.domain.protocol import MAX_SEQUENCE_ELEMENTS
 
 
 class PsoConfig(StrictModel):

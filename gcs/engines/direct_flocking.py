@@ -25,10 +25,11 @@ from numpy.typing import NDArray
 
 from gcs.config.network import LinkImpairment
 from gcs.config.scenario import Scenario
+from gcs.domain.protocol import MAX_SEQUENCE_ELEMENTS
 from gcs.engines.results import write_results
-from gcs.swarm.delay_buffers import CentreBuffer, FleetInputBuffer, UgvCentre, UgvStatus
-from gcs.swarm.flocking_controller import MAX_SEQUENCE, FlockingController, UavStates
-from gcs.swarm.flocking_metrics import FlockingRecorder
+from gcs.swarm.flocking.controller import FlockingController, UavStates
+from gcs.swarm.flocking.delay_buffers import CentreBuffer, FleetInputBuffer, UgvCentre, UgvStatus
+from gcs.swarm.flocking.metrics import FlockingRecorder
 from vehicles_sim.autopilot import velocity_vector_control
 from vehicles_sim.dynamics import UavParams, step_uav, step_ugv
 from vehicles_sim.spawn import initial_states as sim_initial_states
@@ -124,7 +125,7 @@ def run_direct_flocking(
     ugv_ids = np.arange(scenario.ugv.sysid_base, scenario.ugv.sysid_base + n_ugv)
     uav_ids = np.arange(scenario.uav.sysid_base, scenario.uav.sysid_base + n_uav)
     mode = "timed" if cfg.delay_compensation else "first"
-    inputs = FleetInputBuffer(n_ugv, cfg.n_tau, MAX_SEQUENCE, mode)
+    inputs = FleetInputBuffer(n_ugv, cfg.n_tau, MAX_SEQUENCE_ELEMENTS, mode)
     row_of = {int(u): r for r, u in enumerate(ugv_ids)}
     centre_buffers = [CentreBuffer() for _ in range(n_uav)]
     params = UavParams.from_airframes([scenario.uav.airframe] * n_uav) if n_uav else None

@@ -26,9 +26,9 @@ from numpy.typing import NDArray
 from gcs.config.scenario import Scenario
 from gcs.engines.direct_flocking import initial_states
 from gcs.engines.results import write_results
-from gcs.swarm.search_controller import SearchController, UavSearchState
-from gcs.swarm.search_metrics import SearchMetrics
-from gcs.swarm.search_plan import TrackPlan, track_velocity_command
+from gcs.swarm.search.controller import SearchController, UavSearchState
+from gcs.swarm.search.metrics import SearchMetrics
+from gcs.swarm.search.track_plan import TrackPlan, track_velocity_command
 from vehicles_sim.autopilot.guidance import climb_gamma
 from vehicles_sim.autopilot.velocity_vector import velocity_vector_control
 from vehicles_sim.dynamics.uav import CHI, DOWN, EAST, NORTH, UavParams, V, step_uav

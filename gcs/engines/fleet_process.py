@@ -17,7 +17,7 @@ from pathlib import Path
 
 
 class FleetProcess:
-    """`python -m gcs.cli sim SCENARIO --gcs HOST:PORT ...` with SIGTERM-then-kill shutdown."""
+    """`python -m gcs.apps.cli sim SCENARIO --gcs HOST:PORT ...` with SIGTERM-then-kill shutdown."""
 
     def __init__(
         self,
@@ -32,7 +32,7 @@ class FleetProcess:
         self.args = [
             sys.executable,
             "-m",
-            "gcs.cli",
+            "gcs.apps.cli",
             "sim",
             str(scenario),
             "--gcs",

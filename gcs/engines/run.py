@@ -1,68 +1,30 @@
-"""`swarmgcs run SCENARIO --engine mavlink|direct --out DIR`: one headless mission, results.json.
+"""The two run engines behind `swarmgcs run` and the experiments.
 
 - direct: the mission's planners step the simulator's models in this process, lockstep,
   deterministic for a seed (gcs.engines.direct_flocking / direct_search).
 - mavlink: the product path. The simulated fleet runs as a child process (`swarmgcs sim`), the
   control center (this process) discovers it over UDP, runs the mission program, and stops the
   fleet after. Metrics come from telemetry, which is all the control center knows.
-Both write the same results.json (DESIGN.md section 5) and PNG figures beside it.
+Both give the same (summary, series, extra) for results.json (gcs.engines.results).
 """
 
 from __future__ import annotations
 
-import argparse
 import asyncio
 import dataclasses
 import logging
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from gcs.cliutil import setup_logging
-from gcs.config import Scenario, load_scenario
-from gcs.config.loader import resolve_scenario_path
+from gcs.config import Scenario
 from gcs.domain.mission import MissionState
 from gcs.engines.fleet_process import FleetProcess
-from gcs.engines.results import write_results
 from gcs.services.runtime import GcsRuntime, RuntimeOptions
 
 log = logging.getLogger("swarmgcs.run")
-
-
-@dataclass(frozen=True)
-class RunOutcome:
-    """What a run produced."""
-
-    results_path: Path
-    summary: dict[str, Any]
-    figures: list[Path]
-
-
-def add_run_arguments(p: argparse.ArgumentParser) -> None:
-    """Options of `swarmgcs run`."""
-    p.add_argument("scenario", help="scenario name (config/scenarios/NAME.toml) or path")
-    p.add_argument("--engine", choices=("mavlink", "direct"), default="direct")
-    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory")
-    p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--duration", type=float, default=None, metavar="S", help="mission seconds")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument("--log-level", default="WARNING")
-
-
-def effective_overrides(
-    overrides: Sequence[str], seed: int | None, duration_s: float | None
-) -> list[str]:
-    """--seed and --duration are overrides too, so the fleet process reads the same scenario."""
-    out = list(overrides)
-    if seed is not None:
-        out.append(f"seed={int(seed)}")
-    if duration_s is not None:
-        out.append(f"duration_s={float(duration_s)!r}")
-    return out
 
 
 def run_direct(scenario: Scenario) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
@@ -181,33 +143,3 @@ async def _watch(rt: GcsRuntime, mission_id: str, duration_s: float) -> None:
     await rt.missions.wait(mission_id)
 
 
-def execute(args: argparse.Namespace) -> RunOutcome:
-    """Run one mission on the chosen engine and write DIR/results.json (+ figures)."""
-    overrides = effective_overrides(args.overrides, args.seed, args.duration)
-    scenario = load_scenario(args.scenario, overrides)
-    out_dir: Path = args.out
-    out_dir.mkdir(parents=True, exist_ok=True)
-    if args.engine == "direct":
-        summary, series, extra = run_direct(scenario)
-    else:
-        source = resolve_scenario_path(args.scenario)
-        summary, series, extra = asyncio.run(run_mavlink(scenario, source, overrides, out_dir))
-    path = write_results(out_dir, scenario.name, scenario.seed, args.engine, summary, series, extra)
-    figures: list[Path] = []
-    if not args.no_figures:
-        from gcs.engines.figures import write_figures
-
-        figures = write_figures(out_dir, scenario, summary, series)
-    return RunOutcome(path, summary, figures)
-
-
-def run_run(args: argparse.Namespace) -> int:
-    """Entry point for the subcommand."""
-    setup_logging(args.log_level)
-    outcome = execute(args)
-    print(f"wrote {outcome.results_path}")
-    for fig in outcome.figures:
-        print(f"wrote {fig}")
-    for key, value in outcome.summary.items():
-        print(f"  {key}: {value}")
-    return 0

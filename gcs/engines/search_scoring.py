@@ -3,7 +3,7 @@
 The control center declared detections from observations alone; which declaration found
 which target (and which were false) needs the targets' true positions at the time of the
 observation, which only the simulator knows. Same rules as the direct engine
-(gcs.swarm.search_metrics): a declaration within match_radius of a target's true position
+(gcs.swarm.search.metrics): a declaration within match_radius of a target's true position
 finds it; one that matches nothing when first declared is a false detection.
 """
 
@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 
 from gcs.config.scenario import Scenario
-from gcs.services.search_program import Declared
-from gcs.swarm.search_map import Detection
-from gcs.swarm.search_metrics import SearchMetrics
+from gcs.services.programs.search import Declared
+from gcs.swarm.search.map import Detection
+from gcs.swarm.search.metrics import SearchMetrics
 from vehicles_sim.truth_log import read_truth
 
 MATCH_CELLS = 1.5  # match radius in cells, as the direct engine

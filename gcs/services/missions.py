@@ -10,84 +10,45 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import importlib
 import itertools
 import json
 import logging
 from collections.abc import Callable
-from typing import Any, Protocol
-
-import numpy as np
+from typing import Any
 
 from gcs.config import scenario_from_dict
 from gcs.config.scenario import Scenario
-from gcs.domain.mission import IllegalTransitionError, MissionRecord, MissionState, Transition
+from gcs.domain.mission import (
+    TERMINAL,
+    IllegalTransitionError,
+    MissionRecord,
+    MissionState,
+    Transition,
+)
 from gcs.services.control_center import ControlCenter
 from gcs.services.mission_sink import MissionSink, NullSink, RecoveryInfo
+from gcs.services.programs.flocking import FlockingProgram
+from gcs.services.programs.hold import HoldProgram
+from gcs.services.programs.payloads import MissionProgram
+from gcs.services.programs.search import SearchProgram
 
 log = logging.getLogger(__name__)
 
 
-class MissionProgram(Protocol):
-    """The planner loop of one mission kind."""
-
-    kind: str
-
-    async def run(self) -> str:
-        """Fly the mission; return the completion reason (raise to fail)."""
-        ...
-
-    async def pause(self) -> None:
-        """Hold the vehicles where they are (UGVs stop, UAVs loiter)."""
-        ...
-
-    async def resume(self) -> None:
-        """Continue after a pause."""
-        ...
-
-    async def abort(self) -> None:
-        """Leave the vehicles safe (hold/loiter) after the loop is cancelled."""
-        ...
-
-    def layers(self) -> dict[str, np.ndarray]:
-        """Map layers by name (search: probability, certainty, hormone)."""
-        ...
-
-    def detections(self) -> list[dict[str, Any]]:
-        """What the mission believes it found."""
-        ...
-
-    def metrics(self) -> dict[str, Any]:
-        """{'summary': {...}, 'series': {...}} so far."""
-        ...
-
-    def results(self) -> tuple[dict[str, Any], dict[str, Any]]:
-        """(summary, series) for results.json, in the direct engine's layout."""
-        ...
-
-    def overlay(self) -> dict[str, Any]:
-        """Extra geometry for the map (leader, centre, planned tracks)."""
-        ...
-
-    def recover(self, info: RecoveryInfo) -> None:
-        """Before run(): continue a mission a crashed control center was flying."""
-        ...
-
-
 ProgramFactory = Callable[[Scenario, ControlCenter, int], MissionProgram]
 
-PROGRAMS: dict[str, str] = {
-    "flocking": "gcs.services.flocking_program:FlockingProgram",
-    "search": "gcs.services.search_program:SearchProgram",
-    "none": "gcs.services.hold_program:HoldProgram",
+# Imported with this module, not at a mission's start: the planners' numpy/scipy imports took
+# seconds, and done inside the running event loop they stalled the link (all vehicles lost).
+PROGRAMS: dict[str, ProgramFactory] = {
+    "flocking": FlockingProgram,
+    "search": SearchProgram,
+    "none": HoldProgram,
 }
 
 
 def default_program(scenario: Scenario, cc: ControlCenter, seed: int) -> MissionProgram:
     """The program class registered for the scenario's mission kind."""
-    module, _, name = PROGRAMS[scenario.mission].partition(":")
-    cls = getattr(importlib.import_module(module), name)
-    return cls(scenario, cc, seed)
+    return PROGRAMS[scenario.mission](scenario, cc, seed)
 
 
 class MissionBusyError(IllegalTransitionError):
@@ -203,7 +164,7 @@ class MissionManager:
 
     def _program(self, mission: Mission) -> MissionProgram:
         program = self.program_factory(mission.scenario, self.cc, mission.seed)
-        program.sink = self.sink_factory(mission) if self.sink_factory else NullSink()  # type: ignore[attr-defined]
+        program.sink = self.sink_factory(mission) if self.sink_factory else NullSink()
         return program
 
     def recover(
@@ -261,11 +222,21 @@ class MissionManager:
             raise
         except Exception as exc:
             log.exception("mission %s failed", mission.id)
+            await self._make_safe(mission)
             if mission.record.state in (MissionState.RUNNING, MissionState.PAUSED):
                 self._apply(mission, "fail", f"{type(exc).__name__}: {exc}")
             return
         if mission.record.state == MissionState.RUNNING:
             self._apply(mission, "complete", reason)
+
+    async def _make_safe(self, mission: Mission) -> None:
+        """Leave the mission's vehicles holding; whatever fails here is logged, not raised."""
+        if mission.program is None:
+            return
+        try:
+            await mission.program.abort()
+        except Exception:
+            log.exception("mission %s: the program's abort failed", mission.id)
 
     async def _pause(self, mission: Mission) -> None:
         if mission.record.state != MissionState.RUNNING or mission.program is None:
@@ -286,13 +257,14 @@ class MissionManager:
             MissionState.PAUSED,
         ):
             raise IllegalTransitionError(mission.id, "abort", mission.record.state)
-        if mission.task is not None:
-            mission.task.cancel()
+        task = mission.task
+        if task is not None and not task.done():
+            task.cancel()
             with contextlib.suppress(asyncio.CancelledError, Exception):
-                await mission.task
-        if mission.program is not None:
-            await mission.program.abort()
-        self._apply(mission, "abort", "operator abort")
+                await task
+        await self._make_safe(mission)
+        if mission.record.state not in TERMINAL:  # the loop may have failed meanwhile
+            self._apply(mission, "abort", "operator abort")
 
     def restore(self, mission: Mission, history: list[Transition]) -> None:
         """Attach previously recorded transitions (history shown by the API)."""

@@ -6,7 +6,6 @@ these, so the same composition is what gets tested.
 
 from __future__ import annotations
 
-import importlib
 import json
 import logging
 from collections.abc import Callable
@@ -19,7 +18,7 @@ from gcs.domain.mission import MissionState, Transition
 from gcs.link.transport import Address
 from gcs.services.control_center import ControlCenter
 from gcs.services.mission_sink import RecoveryInfo
-from gcs.services.missions import PROGRAMS, MissionManager
+from gcs.services.missions import MissionManager
 from gcs.services.recorder import Recorder
 from gcs.services.tracks import TrackRecorder
 from gcs.store.db import MissionDB
@@ -61,10 +60,6 @@ class GcsRuntime:
 
     async def start(self) -> GcsRuntime:
         """Start the link and the recorders; adopt missions a crashed predecessor left."""
-        # Import every mission program (numpy/scipy planners) now, before the link opens:
-        # done at a mission's start it stalled the event loop for seconds (all vehicles lost).
-        for target in PROGRAMS.values():
-            importlib.import_module(target.partition(":")[0])
         await self.cc.start()
         self.tracks.start()
         if self.options.data_dir is not None:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import httpx
 
-from gcs.services.app import add_gcs_arguments
+from gcs.apps.gcs import add_gcs_arguments
 from tests.conftest import free_tcp_port
 
 
@@ -27,7 +27,7 @@ def _has_option(name: str) -> bool:
 
 def _start(tmp_path: Path, http_port: int) -> subprocess.Popen[str]:
     args = [
-        sys.executable, "-m", "gcs.cli", "gcs", "heterogeneous",
+        sys.executable, "-m", "gcs.apps.cli", "gcs", "heterogeneous",
         "--listen", "127.0.0.1:0", "--http", f"127.0.0.1:{http_port}", "--viser-port", "0",
         "--token-file", str(tmp_path / "api.token"), "--log-level", "WARNING",
     ]  # fmt: skip

@@ -129,7 +129,7 @@ def test_everything_binds_loopback_by_default() -> None:
 
     asyncio.run(go())
     # and the defaults of the CLI and the settings are loopback
-    from gcs.services.app import DEFAULT_HTTP
+    from gcs.apps.gcs import DEFAULT_HTTP
 
     assert DEFAULT_HTTP[0] == "127.0.0.1"
     assert ApiSettings(token=TOKEN).host == "127.0.0.1"

@@ -1,4 +1,4 @@
-"""The simulator as a process: `python -m gcs.cli sim` serves, SIGTERM stops it, it restarts."""
+"""The simulator as a process: `python -m gcs.apps.cli sim` serves, SIGTERM stops, restarts."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def _start(port: int) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "gcs.cli", "sim", "heterogeneous", "--gcs", f"127.0.0.1:{port}",
+        [sys.executable, "-m", "gcs.apps.cli", "sim", "heterogeneous", "--gcs", f"127.0.0.1:{port}",
          "--time-scale", "2"],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
@@ -52,7 +52,7 @@ def test_sim_process_serves_stops_on_sigterm_and_restarts() -> None:
 
 def test_bad_scenario_exits_2_with_one_line() -> None:
     proc = subprocess.run(
-        [sys.executable, "-m", "gcs.cli", "sim", "heterogeneous", "--set", "uav.count=-3"],
+        [sys.executable, "-m", "gcs.apps.cli", "sim", "heterogeneous", "--set", "uav.count=-3"],
         cwd=ROOT, capture_output=True, text=True, timeout=60,
     )  # fmt: skip
     assert proc.returncode == 2

@@ -20,14 +20,14 @@ import pytest
 
 from gcs.config import load_scenario
 from gcs.engines.results import FLOCKING_SUMMARY_KEYS, SEARCH_SUMMARY_KEYS
-from gcs.swarm.search_controller import searchable_cells
+from gcs.swarm.search.controller import searchable_cells
 from tests.e2e import X40
 
 pytestmark = pytest.mark.slow
 
 
 def _run(scenario: str, out: Path, duration_s: float, sets: list[str]) -> dict:
-    args = [sys.executable, "-m", "gcs.cli", "run", scenario, "--engine", "mavlink"]
+    args = [sys.executable, "-m", "gcs.apps.cli", "run", scenario, "--engine", "mavlink"]
     args += ["--out", str(out), "--duration", str(duration_s)]
     for s in sets:
         args += ["--set", s]

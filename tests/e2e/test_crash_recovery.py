@@ -37,7 +37,7 @@ def _gcs(
     overrides: tuple[str, ...] = (f"time_scale={TS}", f"duration_s={DURATION_S}"),
 ) -> subprocess.Popen[bytes]:
     args = [
-        sys.executable, "-m", "gcs.cli", "gcs", scenario,
+        sys.executable, "-m", "gcs.apps.cli", "gcs", scenario,
         "--listen", f"127.0.0.1:{port}", "--data-dir", str(data),
         "--no-http", "--no-viser", "--status-every", "5",
     ]  # fmt: skip

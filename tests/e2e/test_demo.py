@@ -30,7 +30,7 @@ pytestmark = pytest.mark.slow
 def _demo(tmp_path: Path, args: list[str]) -> Iterator[tuple[subprocess.Popen[str], int]]:
     """`swarmgcs demo ARGS` on free ports; killed on the way out if still running."""
     http = free_tcp_port()
-    cmd = [sys.executable, "-m", "gcs.cli", "demo", *args]
+    cmd = [sys.executable, "-m", "gcs.apps.cli", "demo", *args]
     cmd += ["--http", f"127.0.0.1:{http}", "--viser-port", str(free_tcp_port())]
     cmd += ["--log-dir", str(tmp_path / "demo")]
     proc = subprocess.Popen(

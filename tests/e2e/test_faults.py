@@ -15,7 +15,7 @@ import pytest
 from gcs.config import load_scenario
 from gcs.config.loader import resolve_scenario_path
 from gcs.engines.run import run_mavlink
-from gcs.swarm.search_controller import searchable_cells
+from gcs.swarm.search.controller import searchable_cells
 from tests.e2e import X40
 
 pytestmark = [pytest.mark.anyio, pytest.mark.slow]

@@ -53,7 +53,7 @@ def test_vehicles_fail_safe_and_resume(tmp_path: Path) -> None:
         [
             sys.executable,
             "-m",
-            "gcs.cli",
+            "gcs.apps.cli",
             "gcs",
             "heterogeneous",
             "--listen",

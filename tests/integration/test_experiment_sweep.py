@@ -15,12 +15,12 @@ from pathlib import Path
 
 import pytest
 
-from gcs.cli import main
+from gcs.apps.cli import main
 from gcs.config import load_scenario
-from gcs.engines.experiment_metrics import is_timing_key
-from gcs.engines.experiment_stats import mean_ci
-from gcs.engines.experiment_worker import describe_error
 from gcs.engines.run import run_direct
+from gcs.experiments.metrics import is_timing_key
+from gcs.experiments.stats import mean_ci
+from gcs.experiments.worker import describe_error
 
 SWEEP = [
     "heterogeneous",

@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 
+from gcs.apps.replay import replay_into
 from gcs.config import load_scenario
 from gcs.domain.state import VehicleKind
 from gcs.engines.fleet_process import FleetProcess
-from gcs.replay import replay_into
 from gcs.services.runtime import GcsRuntime, RuntimeOptions
 
 pytestmark = pytest.mark.anyio

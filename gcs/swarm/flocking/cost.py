@@ -1,0 +1,357 @@
+"""The RHC flocking cost J(U) (6.6, 6.13, 6.18-6.21) and its analytic gradient.
+
+J integrates F = potential + consensus + follow over the horizon with the double integrator,
+plus soft bounds (6.6) and a barrier. Vectorized over a batch of plans (PSO particles) and
+agents; pairwise terms run over a pruned candidate-pair list so the cost is near-linear in N.
+
+Errata (DESIGN.md section 6):
+- 6.17 is the control *vector*, not a cost; the potential cost is V = 1/2 sum_i sum_j psi_alpha
+  = sum over pairs of psi_alpha(||r_i - r_j||_sigma) (6.13, 6.16).
+- 6.18/6.20 use plain norms, which are not differentiable at 0 and bound the pull toward the
+  leader. Each norm term is q_s(e) = s (sqrt(s^2 + |e|^2) - s) (pseudo-Huber: s|e| far away, the
+  chapter's norm; |e|^2 / 2 near 0) or, with s = None, |e|^2 / 2. A squared per-agent pull
+  squeezes the lattice onto the leader and a bounded one leaves the centroid metres behind
+  (DESIGN.md: 2-9 m), so an optional term N w |centroid - leader|^2 / 2 pulls the flock as a
+  whole (the same force on every agent, no internal stress).
+- 6.6's bounds become penalties: speed above speed_max, acceleration norm above accel_max
+  (the box bounds per component are enforced by the optimizers).
+- psi_alpha is bounded at contact: a barrier (safety/r - 1)^2 below the safety distance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from gcs.config.flocking import FlockingConfig
+from gcs.swarm.flocking.potentials import PotentialParams, barrier, barrier_derivative
+from gcs.swarm.flocking.ugv_prediction import HorizonModel
+
+Array = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+_KDTREE_MIN_AGENTS = 48
+
+
+@dataclass(frozen=True)
+class CostWeights:
+    """Weights and bounds of the cost (SI units); see FlockingConfig for their meaning."""
+
+    c1: float
+    c2: float
+    consensus_weight: float
+    consensus_scale_m_s: float | None
+    follow_position_scale_m: float | None
+    follow_velocity_scale_m_s: float | None
+    follow_centroid_weight: float
+    effort_weight: float
+    speed_penalty_weight: float
+    accel_penalty_weight: float
+    barrier_weight: float
+    safety_distance_m: float
+    accel_max_m_s2: float
+    speed_max_m_s: float
+
+    @classmethod
+    def from_config(
+        cls, cfg: FlockingConfig, accel_max_m_s2: float, speed_max_m_s: float
+    ) -> CostWeights:
+        """The weights of a flocking scenario with the fleet's bounds."""
+        return cls(
+            c1=cfg.c1,
+            c2=cfg.c2,
+            consensus_weight=cfg.consensus_weight,
+            consensus_scale_m_s=cfg.consensus_scale_m_s,
+            follow_position_scale_m=cfg.follow_position_scale_m,
+            follow_velocity_scale_m_s=cfg.follow_velocity_scale_m_s,
+            follow_centroid_weight=cfg.follow_centroid_weight,
+            effort_weight=cfg.effort_weight,
+            speed_penalty_weight=cfg.speed_penalty_weight,
+            accel_penalty_weight=cfg.accel_penalty_weight,
+            barrier_weight=cfg.barrier_weight,
+            safety_distance_m=cfg.safety_distance_m,
+            accel_max_m_s2=accel_max_m_s2,
+            speed_max_m_s=speed_max_m_s,
+        )
+
+
+def smooth_norm(e: Array, scale: float | None) -> tuple[Array, Array]:
+    """q_s(e) over the last axis and dq/de: pseudo-Huber with scale s, or |e|^2/2 if None."""
+    sq = e[..., 0] ** 2 + e[..., 1] ** 2 if e.shape[-1] == 2 else np.sum(e * e, axis=-1)
+    if scale is None:
+        return 0.5 * sq, e
+    root = np.sqrt(scale * scale + sq)
+    return scale * (root - scale), (scale / root)[..., None] * e
+
+
+def candidate_pairs(
+    pos_ne_m: Array, vel_ne_m_s: Array, range_m: float, margin_m: float, horizon_s: float
+) -> IntArray:
+    """Pairs (E, 2), i < j, that may interact within the horizon.
+
+    A pair is kept if it is within range + margin now, halfway or at the end of the horizon
+    when both move at constant velocity; pairs that close in faster are picked up by the next
+    plan one period later. KD-tree above a few dozen agents, so the list is O(N).
+    """
+    n = len(pos_ne_m)
+    if n < 2:
+        return np.zeros((0, 2), dtype=np.int64)
+    radius = range_m + margin_m
+    if n < _KDTREE_MIN_AGENTS:
+        i, j = np.triu_indices(n, k=1)
+        best = np.full(len(i), np.inf)
+        for t in (0.0, 0.5 * horizon_s, horizon_s):
+            p = pos_ne_m + vel_ne_m_s * t
+            d = p[i] - p[j]
+            best = np.minimum(best, np.sum(d * d, axis=-1))
+        keep = best <= radius * radius
+        return np.stack([i[keep], j[keep]], axis=-1).astype(np.int64)
+    found: set[tuple[int, int]] = set()
+    for t in (0.0, 0.5 * horizon_s, horizon_s):
+        tree = cKDTree(pos_ne_m + vel_ne_m_s * t)
+        found |= tree.query_pairs(radius)
+    if not found:
+        return np.zeros((0, 2), dtype=np.int64)
+    return np.array(sorted(found), dtype=np.int64)
+
+
+class HorizonCost:
+    """J(U) for one planning instant: fixed initial states, leader prediction and pair list.
+
+    Plans are accelerations U of shape (P, K, N, 2) (or (K, N, 2) for one plan). Internally
+    positions and velocities at the S samples are stacked as X (P, 2S, N, 2) so each term is a
+    handful of array operations, whatever P and N.
+    """
+
+    def __init__(
+        self,
+        potential: PotentialParams,
+        weights: CostWeights,
+        model: HorizonModel,
+        pos0_ne_m: Array,
+        vel0_ne_m_s: Array,
+        leader_pos_ne_m: Array,
+        leader_vel_ne_m_s: Array,
+        pairs: IntArray | None = None,
+    ) -> None:
+        n = len(pos0_ne_m)
+        s = len(model.t_s)
+        if pos0_ne_m.shape != (n, 2) or vel0_ne_m_s.shape != (n, 2):
+            raise ValueError(
+                f"pos0_ne_m and vel0_ne_m_s must be (N, 2), got {pos0_ne_m.shape}, "
+                f"{vel0_ne_m_s.shape}"
+            )
+        if leader_pos_ne_m.shape != (s, 2) or leader_vel_ne_m_s.shape != (s, 2):
+            raise ValueError(
+                f"leader states must be (S={s}, 2), got {leader_pos_ne_m.shape}, "
+                f"{leader_vel_ne_m_s.shape}"
+            )
+        self.potential = potential
+        self.weights = weights
+        self.model = model
+        self.n_agents = n
+        self.n_samples = s
+        pos0 = np.asarray(pos0_ne_m, dtype=float)
+        vel0 = np.asarray(vel0_ne_m_s, dtype=float)
+        # Free motion and the gains of the plan on the stacked state.
+        t = model.t_s[:, None, None]
+        self._free = np.concatenate([pos0 + vel0 * t, np.broadcast_to(vel0, (s, n, 2))])
+        self._gain = np.concatenate([model.g_pos, model.g_vel])  # (2S, K)
+        self._leader = np.concatenate([leader_pos_ne_m, leader_vel_ne_m_s])[:, None, :]
+        ws = model.weights
+        self._ws = ws[:, None]  # (S, 1) for pair arrays (P, S, E)
+        self._follow_w = np.concatenate([weights.c1 * ws, weights.c2 * ws])[:, None, None]
+        if pairs is None:
+            i, j = np.triu_indices(n, k=1)
+            pairs = np.stack([i, j], axis=-1)
+        self.pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        self._incidence = _incidence(self.pairs, n)
+        self.evaluations = 0
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """(K, N, 2): the shape of one plan."""
+        return (self.model.steps, self.n_agents, 2)
+
+    def states(self, acc: Array) -> tuple[Array, Array]:
+        """Predicted positions and velocities (P, S, N, 2) under plans (P, K, N, 2)."""
+        x = self._rollout(self._batch(acc))
+        return x[:, : self.n_samples], x[:, self.n_samples :]
+
+    def _batch(self, acc: Array) -> Array:
+        acc = np.asarray(acc, dtype=float)
+        if acc.shape == self.shape:
+            return acc[None]
+        if acc.ndim != 4 or acc.shape[1:] != self.shape:
+            raise ValueError(f"plans must be {self.shape} or (P, *{self.shape}), got {acc.shape}")
+        return acc
+
+    def _rollout(self, acc: Array) -> Array:
+        p, k, n, _ = acc.shape
+        x = self._gain @ acc.reshape(p, k, n * 2)
+        return x.reshape(p, -1, n, 2) + self._free
+
+    def value(self, acc: Array) -> Array | float:
+        """J for one plan (float) or a batch (P,)."""
+        single = np.asarray(acc).shape == self.shape
+        out = self._evaluate(self._batch(acc), grad=False)[0]
+        return float(out[0]) if single else out
+
+    def value_and_grad(self, acc: Array) -> tuple[Array | float, Array]:
+        """J and dJ/dU, with the shapes of `value` and of the input."""
+        single = np.asarray(acc).shape == self.shape
+        val, grad = self._evaluate(self._batch(acc), grad=True)
+        assert grad is not None
+        if single:
+            return float(val[0]), grad[0]
+        return val, grad
+
+    def _evaluate(self, acc: Array, grad: bool) -> tuple[Array, Array | None]:
+        self.evaluations += acc.shape[0]
+        w = self.weights
+        s = self.n_samples
+        x = self._rollout(acc)  # (P, 2S, N, 2)
+        p = x.shape[0]
+        g_x = np.zeros_like(x) if grad else None
+
+        # Follow the virtual leader (6.20): positions and velocities in one pass.
+        e = x - self._leader
+        if w.follow_position_scale_m is None and w.follow_velocity_scale_m_s is None:
+            we = self._follow_w * e
+            total = 0.5 * (we * e).sum(axis=(1, 2, 3))
+            if grad:
+                g_x += we
+        else:
+            total = np.zeros(p)
+            for rows, c, scale in (
+                (slice(0, s), w.c1, w.follow_position_scale_m),
+                (slice(s, 2 * s), w.c2, w.follow_velocity_scale_m_s),
+            ):
+                q, dq = smooth_norm(e[:, rows], scale)
+                wq = c * self._ws
+                total += (wq * q).sum(axis=(1, 2))
+                if grad:
+                    g_x[:, rows] += wq[..., None] * dq
+
+        # The group centroid follows the leader (a rigid pull: the same force on every agent).
+        if w.follow_centroid_weight > 0.0:
+            n = self.n_agents
+            e_c = x[:, :s].sum(axis=2) * (1.0 / n) - self._leader[:s, 0]  # (P, S, 2)
+            wc = w.follow_centroid_weight * self.model.weights[None, :, None]
+            total += 0.5 * n * (wc * e_c * e_c).sum(axis=(1, 2))
+            if grad:
+                g_x[:, :s] += (wc * e_c)[:, :, None, :]
+
+        # Speed bound (6.6) as a penalty.
+        if w.speed_penalty_weight > 0.0:
+            vel = x[:, s:]
+            sq = vel[..., 0] ** 2 + vel[..., 1] ** 2
+            if (sq > w.speed_max_m_s**2).any():
+                speed = np.sqrt(sq)
+                over = np.maximum(speed - w.speed_max_m_s, 0.0)
+                total += w.speed_penalty_weight * (self._ws * over * over).sum(axis=(1, 2))
+                if grad:
+                    fac = 2.0 * w.speed_penalty_weight * self._ws * over / np.maximum(speed, 1e-12)
+                    g_x[:, s:] += fac[..., None] * vel
+
+        if len(self.pairs):
+            total += self._pair_terms(x, g_x)
+
+        g_acc = None
+        if grad:
+            k, n = self.model.steps, self.n_agents
+            g_acc = (self._gain.T @ g_x.reshape(p, 2 * s, n * 2)).reshape(p, k, n, 2)
+
+        # Control effort and the acceleration-norm bound, per block of dt.
+        dt = self.model.dt_s
+        if w.effort_weight > 0.0:
+            total += 0.5 * w.effort_weight * dt * (acc * acc).sum(axis=(1, 2, 3))
+            if grad:
+                g_acc += w.effort_weight * dt * acc
+        if w.accel_penalty_weight > 0.0:
+            sq = acc[..., 0] ** 2 + acc[..., 1] ** 2
+            if (sq > w.accel_max_m_s2**2).any():
+                norm = np.sqrt(sq)
+                over = np.maximum(norm - w.accel_max_m_s2, 0.0)
+                total += w.accel_penalty_weight * dt * (over * over).sum(axis=(1, 2))
+                if grad:
+                    fac = 2.0 * w.accel_penalty_weight * dt * over / np.maximum(norm, 1e-12)
+                    g_acc += fac[..., None] * acc
+        return total, g_acc
+
+    def _pair_terms(self, x: Array, g_x: Array | None) -> Array:
+        """Potential (6.13), barrier and consensus (6.18); adds their gradient into g_x."""
+        w = self.weights
+        pot = self.potential
+        s = self.n_samples
+        ws = self._ws
+        i, j = self.pairs[:, 0], self.pairs[:, 1]
+        d = x[:, :, i] - x[:, :, j]  # (P, 2S, E, 2)
+        d_pos = d[:, :s]
+        sq = d_pos[..., 0] ** 2 + d_pos[..., 1] ** 2
+        root = np.sqrt(1.0 + pot.epsilon * sq)
+        z = (root - 1.0) / pot.epsilon
+        psi, ph, adj, dadj = pot.pair_profile(z)
+        total = (ws * psi).sum(axis=(1, 2))
+        grad = g_x is not None
+        coef = ph / root if grad else None  # d(term)/d(d_pos) = coef * d_pos
+        if w.barrier_weight > 0.0 and w.safety_distance_m > 0.0:
+            close = sq < w.safety_distance_m**2
+            if close.any():
+                dist = np.sqrt(sq)
+                total += w.barrier_weight * (ws * barrier(dist, w.safety_distance_m)).sum(
+                    axis=(1, 2)
+                )
+                if grad:
+                    db = barrier_derivative(dist, w.safety_distance_m)
+                    coef = coef + w.barrier_weight * db / np.maximum(dist, 1e-6)
+        g_dvel = None
+        if w.consensus_weight > 0.0:
+            q, dq = smooth_norm(d[:, s:], w.consensus_scale_m_s)
+            wa = w.consensus_weight * ws * adj
+            total += (wa * q).sum(axis=(1, 2))
+            if grad:
+                coef = coef + w.consensus_weight * q * dadj / root
+                g_dvel = wa[..., None] * dq
+        if not grad:
+            return total
+        g_d = np.empty_like(d)
+        g_d[:, :s] = (ws * coef)[..., None] * d_pos
+        if g_dvel is None:
+            g_d[:, s:] = 0.0
+        else:
+            g_d[:, s:] = g_dvel
+        g_x += self._incidence.scatter(g_d)
+        return total
+
+
+class _incidence:  # noqa: N801 - a small private helper
+    """Pair gradients (P, R, E, 2) -> agent gradients (P, R, N, 2): +g at i, -g at j."""
+
+    def __init__(self, pairs: IntArray, n: int) -> None:
+        e = len(pairs)
+        self.n = n
+        self.dense = n * e <= 40_000
+        if self.dense:
+            mat = np.zeros((n, e))
+            mat[pairs[:, 0], np.arange(e)] = 1.0
+            mat[pairs[:, 1], np.arange(e)] = -1.0
+            self.mat = mat
+        else:
+            from scipy.sparse import csr_matrix
+
+            rows = np.concatenate([pairs[:, 0], pairs[:, 1]])
+            cols = np.concatenate([np.arange(e), np.arange(e)])
+            vals = np.concatenate([np.ones(e), -np.ones(e)])
+            self.mat = csr_matrix((vals, (rows, cols)), shape=(n, e))
+
+    def scatter(self, g_pair: Array) -> Array:
+        p, r, e, _ = g_pair.shape
+        if self.dense:
+            return self.mat @ g_pair
+        flat = np.moveaxis(g_pair, 2, 0).reshape(e, -1)
+        out = self.mat @ flat
+        return np.moveaxis(out.reshape(self.n, p, r, 2), 0, 2)
