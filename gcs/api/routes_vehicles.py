@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 from typing import Annotated
@@ -10,7 +9,7 @@ from typing import Annotated
 from fastapi import APIRouter, Depends, Path
 
 from gcs.api.auth import require_token
-from gcs.api.context import Ctx, known_vehicle
+from gcs.api.context import ApiContext, Ctx, known_vehicle
 from gcs.api.responses import BODY, E401, E404
 from gcs.api.schemas import (
     VEHICLE_ID_PATTERN,
@@ -24,7 +23,8 @@ from gcs.api.schemas import (
 from gcs.api.serialize import command_result_dict, vehicle_dict
 from gcs.domain.ids import VehicleId
 from gcs.domain.state import LinkState
-from gcs.services.commander import Commander, CommandResult
+from gcs.services.commander import CommandResult
+from gcs.services.operator import operator_command
 
 router = APIRouter()
 
@@ -78,24 +78,11 @@ async def get_vehicle(vehicle_id: VehiclePath, ctx: Ctx) -> dict:
     return vehicle_dict(state, ctx.runtime.cc.clock.now_s())
 
 
-async def run_command(
-    commander: Commander, vids: Sequence[VehicleId], req: CommandRequest
-) -> list[CommandResult]:
-    """Dispatch a named command to the commander (each vehicle retried until its ACK)."""
-    if not vids:
-        return []
-    if req.command == "arm":
-        return await commander.arm(vids, force=req.force)
-    if req.command == "disarm":
-        return await commander.disarm(vids, force=req.force)
-    if req.command == "takeoff":
-        alt = math.nan if req.alt_amsl_m is None else req.alt_amsl_m
-        return await commander.takeoff(vids, alt)
-    if req.command == "land":
-        return await commander.land(vids)
-    if req.command == "hold":
-        return await commander.hold(vids)
-    return await commander.rtl(vids)
+async def _command(ctx: ApiContext, vids: Sequence[VehicleId], req: CommandRequest) -> list:
+    rt = ctx.runtime
+    return await operator_command(
+        rt.cc.commander, rt.missions, vids, req.command, req.force, req.alt_amsl_m
+    )
 
 
 def _response(results: list[CommandResult]) -> dict:
@@ -117,7 +104,7 @@ def _response(results: list[CommandResult]) -> dict:
 async def vehicle_command(vehicle_id: VehiclePath, req: CommandRequest, ctx: Ctx) -> dict:
     """Send one command to one vehicle; answers with its COMMAND_ACK result."""
     vid = known_vehicle(ctx, vehicle_id, ["path", "vehicle_id"])
-    return _response(await run_command(ctx.runtime.cc.commander, [vid], req))
+    return _response(await _command(ctx, [vid], req))
 
 
 @router.post(
@@ -143,4 +130,4 @@ async def fleet_command(req: FleetCommandRequest, ctx: Ctx) -> dict:
             and (req.kind is None or s.kind.value == req.kind)
         )
     vids = list(dict.fromkeys(vids))  # '101' and '0-101' are one vehicle: command it once
-    return _response(await run_command(ctx.runtime.cc.commander, vids, req))
+    return _response(await _command(ctx, vids, req))

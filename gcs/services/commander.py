@@ -3,6 +3,10 @@
 The reply future is registered before the first send (an ACK can never slip past), retries
 carry an incremented `confirmation` as MAVLink asks, MAV_RESULT_IN_PROGRESS extends the wait
 without resending, and every outcome (including "no ACK") comes back as a CommandResult.
+
+Waits are simulated time with a wall-clock floor (at high time scales half a simulated second
+is less than a loaded machine's scheduling jitter), and the last attempt waits twice as long:
+an ACK to any attempt counts, and a late one is still a success, not a TIMEOUT.
 """
 
 from __future__ import annotations
@@ -64,7 +68,7 @@ class Commander:
         clock: SimClock,
         timeout_s: float = 0.5,
         retries: int = 3,
-        min_wall_timeout_s: float = 0.1,
+        min_wall_timeout_s: float = 0.25,
     ) -> None:
         self.sender = sender
         self.clock = clock
@@ -113,7 +117,8 @@ class Commander:
                 attempts += 1
                 if not self.sender.send(vid, msg):
                     return self._done(vid, command, "NOT_CONNECTED", None, attempts, None)
-                deadline = loop.time() + self._wait_s()
+                last = attempts == self.retries
+                deadline = loop.time() + self._wait_s() * (2.0 if last else 1.0)
                 while True:
                     try:
                         got = await asyncio.wait_for(

@@ -13,11 +13,12 @@ import contextlib
 import itertools
 import json
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from gcs.config import scenario_from_dict
 from gcs.config.scenario import Scenario
+from gcs.domain.ids import VehicleId
 from gcs.domain.mission import (
     TERMINAL,
     IllegalTransitionError,
@@ -26,6 +27,7 @@ from gcs.domain.mission import (
     Transition,
 )
 from gcs.services.control_center import ControlCenter
+from gcs.services.fleet_store import FleetEvent
 from gcs.services.mission_sink import MissionSink, NullSink, RecoveryInfo
 from gcs.services.programs.flocking import FlockingProgram
 from gcs.services.programs.hold import HoldProgram
@@ -72,6 +74,7 @@ class Mission:
         self.task: asyncio.Task | None = None
         # (Unix time of mission t = 0, paused seconds so far, Unix time paused at) for recovery
         self.clock: tuple[float | None, float, float | None] = (None, 0.0, None)
+        self.released_by = ""  # the operator command that took vehicles from it, if any
 
     @property
     def id(self) -> str:
@@ -250,7 +253,27 @@ class MissionManager:
         await mission.program.resume()
         self._apply(mission, "resume")
 
-    async def _abort(self, mission: Mission) -> None:
+    def release(self, vids: Sequence[VehicleId], why: str) -> None:
+        """The operator takes vehicles from the active mission (see gcs.services.operator)."""
+        mission = self.active()
+        if mission is None or mission.program is None:
+            return
+        taken = mission.program.release(vids)
+        if taken:
+            detail = f"mission {mission.id} lets go of {', '.join(map(str, taken))}: {why}"
+            self.cc.store.emit(FleetEvent(self.cc.clock.now_s(), "operator", None, detail))
+            mission.released_by = why
+
+    async def end_if_unmanned(self, why: str) -> None:
+        """End the active mission when the operator has taken every vehicle it flew."""
+        mission = self.active()
+        if mission is None or mission.program is None or not mission.released_by:
+            return
+        if mission.program.commanded():
+            return
+        await self._abort(mission, f"operator {why}: every vehicle taken back")
+
+    async def _abort(self, mission: Mission, reason: str = "operator abort") -> None:
         if mission.record.state not in (
             MissionState.CREATED,
             MissionState.RUNNING,
@@ -264,7 +287,7 @@ class MissionManager:
                 await task
         await self._make_safe(mission)
         if mission.record.state not in TERMINAL:  # the loop may have failed meanwhile
-            self._apply(mission, "abort", "operator abort")
+            self._apply(mission, "abort", reason)
 
     def restore(self, mission: Mission, history: list[Transition]) -> None:
         """Attach previously recorded transitions (history shown by the API)."""

@@ -48,6 +48,12 @@ class GridProgram:
     async def abort(self) -> None:
         self.paused = False
 
+    def release(self, vids: object) -> list:
+        return []
+
+    def commanded(self) -> list:
+        return []
+
     def layers(self) -> dict[str, np.ndarray]:
         p = probability_grid(self.cells_x, self.cells_y)
         certainty = np.repeat(np.linspace(0.0, 1.0, self.cells_x)[:, None], self.cells_y, axis=1)

@@ -201,7 +201,7 @@ class FlockingProgram(MissionProgramBase):
                     round(lat * 1e7),
                     round(lon * 1e7),
                     float(alt),
-                    [float(c.vel_ned_m_s[0]), float(c.vel_ned_m_s[1]), 0.0],
+                    [float(c.vel_ne_m_s[0]), float(c.vel_ne_m_s[1]), 0.0],
                     [0.0, 0.0, 0.0],
                     [1.0, 0.0, 0.0, 0.0],
                     [0.0, 0.0, 0.0],

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 from gcs.config.scenario import Scenario
+from gcs.domain.ids import VehicleId
 from gcs.services.control_center import ControlCenter
 from gcs.services.mission_sink import MissionSink, NullSink, RecoveryInfo
 from gcs.services.programs.payloads import DetectionPayload, MetricsPayload, OverlayPayload
@@ -38,6 +40,14 @@ class HoldProgram:
 
     async def abort(self) -> None:
         """Nothing to make safe."""
+
+    def release(self, vids: Iterable[VehicleId]) -> list[VehicleId]:
+        """It flies nobody, so there is nothing to let go of."""
+        return []
+
+    def commanded(self) -> list[VehicleId]:
+        """Nobody."""
+        return []
 
     def recover(self, info: RecoveryInfo) -> None:
         """Nothing to rebuild: a restarted watch waits out the duration again."""

@@ -7,8 +7,10 @@ the dashboard and the programs cannot drift apart silently.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any, Protocol, TypedDict
 
+from gcs.domain.ids import VehicleId
 from gcs.services.mission_sink import MissionSink, RecoveryInfo
 
 
@@ -105,6 +107,14 @@ class MissionProgram(Protocol):
 
     def overlay(self) -> OverlayPayload:
         """Extra geometry for the map."""
+        ...
+
+    def release(self, vids: Iterable[VehicleId]) -> list[VehicleId]:
+        """The operator takes these vehicles back; returns the ones the program had."""
+        ...
+
+    def commanded(self) -> list[VehicleId]:
+        """The vehicles the program still commands."""
         ...
 
     def recover(self, info: RecoveryInfo) -> None:
