@@ -19,7 +19,7 @@ from vehicles_sim.runner import SimRunner
 # control center, not from setpoints timing out on the vehicle.
 OVERRIDES = [
     "time_scale=4",
-    "sim.offboard_loss_s=1000",
+    "sim.offboard_loss_s=60",
     "link.gcs_failsafe_timeout_s=30",
     "link.heartbeat_timeout_s=30",
     "link.signing.enabled=false",
