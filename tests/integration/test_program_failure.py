@@ -62,7 +62,7 @@ def test_a_failing_program_leaves_every_vehicle_holding() -> None:
                 )
                 rec = c.get(f"/api/v1/missions/{mid}").json()
                 assert "planner blew up (injected)" in rec["reason"]
-                wait_until(lambda: bool(np.all(modes() == HOLD)), 15, "every vehicle holding")
+                wait_until(lambda: bool(np.all(modes() == HOLD)), 5, "every vehicle holding")
                 speeds = np.hypot(*runner.truth()["ugv"]["vel_ned_m_s"][:, :2].T)
                 wait_until(
                     lambda: float(np.hypot(*runner.truth()["ugv"]["vel_ned_m_s"][:, :2].T).max())
