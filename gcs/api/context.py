@@ -13,11 +13,12 @@ from gcs.api.auth import is_loopback
 from gcs.api.schemas import VEHICLE_ID_PATTERN
 from gcs.api.stream import StreamHub
 from gcs.domain.ids import VehicleId
+from gcs.resources import web_dir
 from gcs.services.missions import Mission
 from gcs.services.runtime import GcsRuntime
 
 VEHICLE_ID_RE = re.compile(VEHICLE_ID_PATTERN)
-WEB_DIR = Path(__file__).resolve().parents[2] / "web"
+WEB_DIR = web_dir()
 LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1", "[::1]")
 
 

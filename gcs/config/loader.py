@@ -16,8 +16,9 @@ from pydantic import ValidationError
 
 from gcs.config.randomize import apply_randomization
 from gcs.config.scenario import Scenario
+from gcs.resources import scenario_dir as shipped_scenarios
 
-SCENARIO_DIR = Path(__file__).resolve().parents[2] / "config" / "scenarios"
+SCENARIO_DIR = shipped_scenarios()
 
 
 class ScenarioError(Exception):
@@ -32,12 +33,29 @@ class ScenarioError(Exception):
 
 
 def resolve_scenario_path(name_or_path: str | Path, scenario_dir: Path | None = None) -> Path:
-    """A bare name maps to config/scenarios/NAME.toml; anything else is a path."""
+    """An existing file is that file; otherwise a bare name is a shipped definition
+    (config/scenarios/NAME.toml), and anything path-like is a path. A folder named like a
+    scenario in the current directory never shadows it."""
     text = str(name_or_path)
     candidate = Path(text).expanduser()
-    if candidate.suffix == ".toml" or candidate.exists() or "/" in text:
+    if candidate.is_file():
+        return candidate
+    if candidate.suffix == ".toml" or "/" in text or "\\" in text:
         return candidate
     return (scenario_dir or SCENARIO_DIR) / f"{text}.toml"
+
+
+def read_toml(path: Path, source: str | None = None) -> dict[str, Any]:
+    """A TOML file as a dict; syntax and encoding errors become a ScenarioError naming it."""
+    where = source or str(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(where, "<toml>", None, f"TOML syntax error: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(where, "<file>", None, f"not UTF-8 text: {exc}") from None
+    except OSError as exc:
+        raise ScenarioError(where, "<file>", None, f"cannot read: {exc.strerror}") from None
 
 
 def available_scenarios(scenario_dir: Path | None = None) -> list[str]:
@@ -126,11 +144,5 @@ def load_scenario(
         raise ScenarioError(
             source, "<file>", str(name_or_path), f"no such scenario (known: {known})"
         )
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(source, "<toml>", None, f"TOML syntax error: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(source, "<file>", None, f"not UTF-8 text: {exc}") from None
-    data = apply_overrides(data, overrides)
+    data = apply_overrides(read_toml(path, source), overrides)
     return scenario_from_dict(data, source)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -19,9 +18,10 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from gcs.config import ScenarioError
-from gcs.config.loader import SCENARIO_DIR, parse_override, resolve_scenario_path
+from gcs.config.loader import parse_override, read_toml, resolve_scenario_path
+from gcs.resources import experiment_dir as shipped_experiments
 
-EXPERIMENT_DIR = SCENARIO_DIR.parent / "experiments"
+EXPERIMENT_DIR = shipped_experiments()
 DEFAULT_RUNS = 20
 
 
@@ -211,8 +211,8 @@ def available_experiments(experiment_dir: Path | None = None) -> list[str]:
 def is_experiment_file(path: Path) -> bool:
     """Whether a TOML file is an experiment definition (it names a scenario) or a scenario."""
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        data = read_toml(path)
+    except ScenarioError:
         return False
     return "scenario" in data and "mission" not in data
 
@@ -239,13 +239,7 @@ def load_experiment(name_or_path: str | Path, experiment_dir: Path | None = None
         raise ScenarioError(
             source, "<file>", str(name_or_path), f"no such experiment (known: {known})"
         )
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(source, "<toml>", None, f"TOML syntax error: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(source, "<file>", None, f"not UTF-8 text: {exc}") from None
-    spec = spec_from_dict(data, source)
+    spec = spec_from_dict(read_toml(path, source), source)
     beside = path.parent / spec.scenario
     if ("/" in spec.scenario or spec.scenario.endswith(".toml")) and beside.is_file():
         spec = spec.model_copy(update={"scenario": str(beside.resolve())})
