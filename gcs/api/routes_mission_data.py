@@ -22,7 +22,8 @@ from gcs.api.schemas import (
     TracksOut,
     TruthOut,
 )
-from gcs.api.serialize import finite, jsonable, program_layers, series_since
+from gcs.api.serialize import program_layers, series_since
+from gcs.domain.jsonable import finite, jsonable
 from gcs.services.missions import Mission
 from gcs.views.colormap import colorize, north_up, value_range
 

@@ -13,44 +13,13 @@ from typing import Any
 
 import numpy as np
 
+from gcs.domain.jsonable import finite
 from gcs.domain.mission import TRANSITIONS, MissionState
 from gcs.domain.state import VehicleState
 from gcs.services.commander import CommandResult
 from gcs.services.missions import Mission
 
 log = logging.getLogger(__name__)
-
-
-def finite(x: Any, digits: int | None = None) -> float | None:
-    """A float, or None when missing or not finite; optionally rounded."""
-    if x is None:
-        return None
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        return None
-    if not math.isfinite(v):
-        return None
-    return round(v, digits) if digits is not None else v
-
-
-def jsonable(obj: Any) -> Any:
-    """Deep copy of program output with numpy types unwrapped and non-finite floats -> None."""
-    if isinstance(obj, Mapping):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return finite(obj)
-    if obj is None or isinstance(obj, str):
-        return obj
-    return str(obj)
 
 
 def _num(x: float | None, digits: int | None) -> float | None:

@@ -32,7 +32,8 @@ from typing import Any
 
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
-from gcs.api.serialize import jsonable, latest_points, mission_dict, program_layers, vehicle_dict
+from gcs.api.serialize import latest_points, mission_dict, program_layers, vehicle_dict
+from gcs.domain.jsonable import jsonable
 from gcs.domain.mission import MissionState
 from gcs.services.runtime import GcsRuntime
 

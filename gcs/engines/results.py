@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from gcs.domain.jsonable import jsonable
 
 FLOCKING_SUMMARY_KEYS = (
     "convergence_time_s",
@@ -33,21 +32,6 @@ SEARCH_SUMMARY_KEYS = (
 )
 
 
-def _jsonable(value: Any) -> Any:
-    """numpy scalars/arrays -> Python; NaN/inf -> null (JSON has neither)."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        return _jsonable(value.item())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def write_results(
     out_dir: str | Path,
     scenario: str,
@@ -64,11 +48,11 @@ def write_results(
         "scenario": scenario,
         "seed": int(seed),
         "engine": engine,
-        "summary": _jsonable(summary),
-        "series": _jsonable(series),
+        "summary": jsonable(summary),
+        "series": jsonable(series),
     }
     if extra:
-        doc.update(_jsonable(extra))
+        doc.update(jsonable(extra))
     path = out / "results.json"
     tmp = path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(doc, indent=1, allow_nan=False), encoding="utf-8")

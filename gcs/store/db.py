@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from gcs.domain.jsonable import jsonable
+
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS missions(
     id TEXT PRIMARY KEY, scenario TEXT NOT NULL, kind TEXT NOT NULL, state TEXT NOT NULL,
@@ -47,14 +49,7 @@ ACTIVE_STATES = ("running", "paused")
 
 
 def _json(value: Any) -> str:
-    def default(o: Any) -> Any:
-        if isinstance(o, np.ndarray):
-            return o.tolist()
-        if isinstance(o, np.generic):
-            return o.item()
-        return str(o)
-
-    return json.dumps(value, default=default, allow_nan=True)
+    return json.dumps(jsonable(value, keep_nonfinite=True), allow_nan=True)
 
 
 class MissionDB:

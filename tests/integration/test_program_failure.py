@@ -46,8 +46,8 @@ def test_a_failing_program_leaves_every_vehicle_holding() -> None:
         try:
             wait_until(lambda: len(gcs.runtime.cc.store.records) == 16, 20, "the fleet")  # type: ignore[union-attr]
             with httpx.Client(base_url=gcs.base_url, headers=AUTH, timeout=20) as c:
-                mid = c.post("/api/v1/missions", json={"scenario": "heterogeneous",
-                                                       "overrides": OVERRIDES}).json()["id"]  # fmt: skip
+                body = {"scenario": "heterogeneous", "overrides": OVERRIDES}
+                mid = c.post("/api/v1/missions", json=body).json()["id"]
                 assert c.post(f"/api/v1/missions/{mid}/start").status_code == 200
 
                 def modes() -> np.ndarray:

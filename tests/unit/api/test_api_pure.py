@@ -14,8 +14,9 @@ from PIL import Image
 
 from gcs.api.auth import TokenError, is_loopback, load_or_create_token
 from gcs.api.png import encode_png
-from gcs.api.serialize import finite, jsonable, latest_points, series_since
+from gcs.api.serialize import latest_points, series_since
 from gcs.api.stream import LatestBuffer, _Flow
+from gcs.domain.jsonable import finite, jsonable
 from gcs.views.colormap import VIRIDIS_ANCHORS, colorize, north_up, value_range
 
 
