@@ -35,6 +35,7 @@ from starlette.websockets import WebSocket, WebSocketDisconnect
 from gcs.api.serialize import latest_points, mission_dict, program_layers, vehicle_dict
 from gcs.domain.jsonable import jsonable
 from gcs.domain.mission import MissionState
+from gcs.services.background import BackgroundLoop
 from gcs.services.runtime import GcsRuntime
 
 log = logging.getLogger(__name__)
@@ -97,7 +98,7 @@ class StreamHub:
         self.clients: set[LatestBuffer] = set()
         self.last: dict[str, str] = {}  # key -> JSON text of the newest payload
         self.published = 0
-        self._task: asyncio.Task | None = None
+        self._loop = BackgroundLoop("api-stream", self._run)
         self._next_metrics = 0.0
         self._next_overlay = 0.0
         self._events_mark: tuple[int, int] = (0, 0)
@@ -138,16 +139,11 @@ class StreamHub:
     # -- sampling ------------------------------------------------------------------------------
     def ensure_started(self) -> None:
         """Start the sampling task in the running loop (idempotent)."""
-        if self._task is None or self._task.done():
-            self._task = asyncio.get_running_loop().create_task(self._run(), name="api-stream")
+        self._loop.start()
 
     async def stop(self) -> None:
         """Stop sampling."""
-        if self._task is not None:
-            self._task.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await self._task
-            self._task = None
+        await self._loop.stop()
 
     async def _run(self) -> None:
         period = 1.0 / self.stream_hz

@@ -8,13 +8,12 @@ factory at send time so timestamps are fresh.
 
 from __future__ import annotations
 
-import asyncio
-import contextlib
 from collections.abc import Callable
 
 from gcs.clock import SimClock
 from gcs.domain.ids import VehicleId
 from gcs.link.codec import MAVLinkMessage
+from gcs.services.background import BackgroundLoop
 from gcs.services.commander import Sender
 
 MessageFactory = Callable[[], MAVLinkMessage]
@@ -30,7 +29,7 @@ class SetpointStreams:
         self.clock = clock
         self.rate_hz = rate_hz
         self._streams: dict[VehicleId, MessageFactory] = {}
-        self._task: asyncio.Task | None = None
+        self._loop = BackgroundLoop("setpoints", self._run)
         self.sent = 0
 
     def set(self, vid: VehicleId, factory: MessageFactory, send_now: bool = True) -> None:
@@ -52,16 +51,11 @@ class SetpointStreams:
 
     def start(self) -> None:
         """Start the resend loop."""
-        if self._task is None:
-            self._task = asyncio.get_running_loop().create_task(self._run(), name="setpoints")
+        self._loop.start()
 
     async def stop(self) -> None:
         """Stop the resend loop."""
-        if self._task is not None:
-            self._task.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await self._task
-            self._task = None
+        await self._loop.stop()
 
     async def _run(self) -> None:
         period = 1.0 / self.rate_hz

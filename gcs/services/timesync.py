@@ -14,8 +14,6 @@ and evaluated now, not a single best sample that may be many seconds stale.
 
 from __future__ import annotations
 
-import asyncio
-import contextlib
 from collections import deque
 
 import numpy as np
@@ -25,6 +23,7 @@ from gcs.domain.ids import VehicleId
 from gcs.domain.state import LinkState
 from gcs.link.codec import MAVLinkMessage
 from gcs.link.dialect import swarmgcs as mav
+from gcs.services.background import BackgroundLoop
 from gcs.services.commander import Sender
 from gcs.services.fleet_store import FleetStore
 from gcs.services.ingest import Ingest
@@ -50,7 +49,7 @@ class TimeSync:
         # per vehicle: (our time of the sample, rtt, offset)
         self._samples: dict[VehicleId, deque[tuple[float, float, float]]] = {}
         self._fit: dict[VehicleId, tuple[float, float, float]] = {}  # (t_ref, offset, slope)
-        self._task: asyncio.Task | None = None
+        self._loop = BackgroundLoop("timesync", self._run)
         self.replies = 0
         self.stale = 0
         ingest.tap("TIMESYNC", self._on_timesync)
@@ -98,16 +97,11 @@ class TimeSync:
 
     def start(self) -> None:
         """Start the periodic requests."""
-        if self._task is None:
-            self._task = asyncio.get_running_loop().create_task(self._run(), name="timesync")
+        self._loop.start()
 
     async def stop(self) -> None:
         """Stop the periodic requests."""
-        if self._task is not None:
-            self._task.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await self._task
-            self._task = None
+        await self._loop.stop()
 
     async def _run(self) -> None:
         while True:

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import asyncio
-import contextlib
 from collections import deque
 
 from gcs.clock import SimClock
 from gcs.domain.ids import VehicleId
+from gcs.services.background import BackgroundLoop
 from gcs.services.fleet_store import FleetStore
 
 TrackPoint = tuple[float, float, float, float]  # (t_s, north_m, east_m, down_m)
@@ -24,7 +23,7 @@ class TrackRecorder:
         self.period_s = 1.0 / rate_hz
         self.max_points = max_points
         self.tracks: dict[VehicleId, deque[TrackPoint]] = {}
-        self._task: asyncio.Task | None = None
+        self._loop = BackgroundLoop("tracks", self._run)
 
     def sample(self) -> None:
         """Record one point per vehicle with a position."""
@@ -44,16 +43,11 @@ class TrackRecorder:
 
     def start(self) -> None:
         """Start sampling."""
-        if self._task is None:
-            self._task = asyncio.get_running_loop().create_task(self._run(), name="tracks")
+        self._loop.start()
 
     async def stop(self) -> None:
         """Stop sampling."""
-        if self._task is not None:
-            self._task.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await self._task
-            self._task = None
+        await self._loop.stop()
 
     async def _run(self) -> None:
         next_t = self.clock.now_s()

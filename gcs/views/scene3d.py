@@ -9,7 +9,6 @@ textured plane. The default HDRI is switched off: software WebGL renders it at ~
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import logging
 import time
 from typing import Any
@@ -20,6 +19,7 @@ import viser
 from gcs.api.serialize import heading_deg
 from gcs.config.world import ThreatZone
 from gcs.domain.state import LinkState, VehicleKind, VehicleState
+from gcs.services.background import BackgroundLoop
 from gcs.services.missions import Mission
 from gcs.services.runtime import GcsRuntime
 from gcs.views.colormap import colorize
@@ -77,7 +77,7 @@ class Scene3D:
         self.server: viser.ViserServer | None = None
         self.port: int | None = None
         self.updates = 0
-        self._task: asyncio.Task | None = None
+        self._loop = BackgroundLoop("viser-scene", self._run)
         self._fleet: dict[VehicleKind, Any] = {}
         self._fleet_n: dict[VehicleKind, int] = {}
         self._trails: Any = None
@@ -106,17 +106,13 @@ class Scene3D:
         self.show_threats(
             self.runtime.scenario.world.threats if self.runtime.scenario.world else []
         )
-        self._task = asyncio.get_running_loop().create_task(self._run(), name="viser-scene")
+        self._loop.start()
         log.info("3D view on http://%s:%d/", self.host, self.port)
         return self
 
     async def stop(self) -> None:
         """Stop updating and shut viser down."""
-        if self._task is not None:
-            self._task.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await self._task
-            self._task = None
+        await self._loop.stop()
         if self.server is not None:
             server, self.server = self.server, None
             await asyncio.to_thread(server.stop)
