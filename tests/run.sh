@@ -43,5 +43,7 @@ fi
 echo "== ruff"
 python -m ruff check .
 
+bash tests/lint_js.sh
+
 echo "== pytest"
 python -m pytest "$@"
