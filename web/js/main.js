@@ -4,6 +4,7 @@
 import { createApi, createOnce, readPageToken } from "./api.js";
 import { API, POLL_MS, TOKEN_KEY } from "./config.js";
 import { mapPanel } from "./map/panel.js";
+import { eventsPanel } from "./panels/events.js";
 import { footerPanel } from "./panels/footer.js";
 import { headerPanel } from "./panels/header.js";
 import { missionPanel } from "./panels/missions.js";
@@ -12,19 +13,23 @@ import { vehiclePanel } from "./panels/vehicles.js";
 import { plotsPanel } from "./plots.js";
 import { startFrameLoop } from "./scheduler.js";
 import {
-  applyMessage, createState, markAllDirty, markDirty, resetCaches, rollRate, setConnected,
+  applyMessage, createState, markAllDirty, markDirty, noteHandled, resetCaches, rollRate,
+  setConnected, setToken,
 } from "./state.js";
 import { connectStream, streamUrl } from "./stream.js";
 import { createSync } from "./sync.js";
 
-// Render order: the mission panel may switch the shown mission (clearing its view), so it runs
-// before the map and plots of the same frame.
-const VIEWS = [footerPanel, headerPanel, tokenPanel, missionPanel, mapPanel, plotsPanel, vehiclePanel];
+// Every view: {id, key?, minMs?, mount?(ctx), render?(ctx)} (see scheduler.js). Render order:
+// the mission panel may switch the shown mission (clearing its view), so it runs before the
+// map and plots of the same frame.
+const VIEWS = [
+  footerPanel, eventsPanel, headerPanel, tokenPanel, missionPanel, mapPanel, plotsPanel, vehiclePanel,
+];
 
 export function start() {
   const state = createState(performance.now());
   window.swarmgcs = { state }; // read by the browser tests and handy in the console
-  state.token = readPageToken(TOKEN_KEY);
+  setToken(state, readPageToken(TOKEN_KEY));
   const api = createApi({ base: API, getToken: () => state.token, onUnauthorized: showTokenForm });
   const once = createOnce();
   const ctx = { state, api, once, sync: createSync(state, api, once) };
@@ -40,7 +45,7 @@ export function start() {
     },
     onMessage: (msg) => applyMessage(state, msg, Date.now()),
     onClose: () => setConnected(state, false),
-    onHandled: (ms) => (state.stats.handleMsMax = Math.max(state.stats.handleMsMax, ms)),
+    onHandled: (ms) => noteHandled(state, ms),
   });
   setInterval(() => ctx.sync.poll(), POLL_MS);
   startFrameLoop(VIEWS, ctx, (now) => {

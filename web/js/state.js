@@ -108,10 +108,20 @@ export function applyVehicle(state, id, v, t) {
   markDirty(state, "table");
 }
 
+// the map follows the mission too (its overlay, layers and which tracks are drawn)
 export function setMission(state, id, m) {
   if (m === null) state.missions.delete(id);
   else state.missions.set(id, m);
+  markDirty(state, "mission", "map");
+}
+
+export function setScenarios(state, scenarios) {
+  state.scenarios = scenarios.filter((s) => !s.error);
   markDirty(state, "mission");
+}
+
+export function setToken(state, token) {
+  state.token = token;
 }
 
 export function selectMission(state, id) {
@@ -164,6 +174,30 @@ export function setUi(state, key, value) {
 export function setManualView(state, bounds) {
   state.manualView = bounds;
   markDirty(state, "map");
+}
+
+// another view mode forgets both the manual and the remembered automatic view
+export function setViewMode(state, mode) {
+  state.ui.viewMode = mode;
+  state.view = null;
+  setManualView(state, null);
+}
+
+// what a drawn map frame leaves behind: the automatic view (hysteresis) and the transform
+// (the pointer handlers invert the one on screen)
+export function noteMapFrame(state, view, xf) {
+  state.view = view;
+  state.xf = xf;
+  state.stats.frames += 1;
+}
+
+export function noteTableRender(state) {
+  state.stats.tableUpdates += 1;
+}
+
+// the slowest a stream message took to handle and ack
+export function noteHandled(state, ms) {
+  state.stats.handleMsMax = Math.max(state.stats.handleMsMax, ms);
 }
 
 // message rate over ~1 s windows; true when a window closed (the footer then refreshes)

@@ -5,8 +5,8 @@
 import { layerFromResponse } from "./map/raster.js";
 import { selectedMission } from "./selectors.js";
 import {
-  addTracks, clearMissionView, markDirty, setHealth, setMapData, setMetrics, setMission,
-  setOverlay,
+  addTracks, clearMissionView, setHealth, setMapData, setMetrics, setMission, setOverlay,
+  setScenarios,
 } from "./state.js";
 
 function fetchMetrics({ state, api, once }, id) {
@@ -18,9 +18,7 @@ function fetchMetrics({ state, api, once }, id) {
 async function refreshAll({ state, api, once }) {
   await once("health", async () => setHealth(state, await api("GET", "health")));
   await once("scenarios", async () => {
-    const d = await api("GET", "scenarios");
-    state.scenarios = d.scenarios.filter((s) => !s.error);
-    markDirty(state, "mission");
+    setScenarios(state, (await api("GET", "scenarios")).scenarios);
   });
   await once("missions", async () => {
     for (const m of (await api("GET", "missions")).missions) setMission(state, m.id, m);

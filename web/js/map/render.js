@@ -2,6 +2,7 @@
 // Called at most once per animation frame by the scheduler, and only when something changed.
 import { fitCanvas } from "../dom.js";
 import { overlayOf, selectedMission } from "../selectors.js";
+import { noteMapFrame } from "../state.js";
 import { LAYERS } from "./layers/index.js";
 import { autoView, fitTransform, projector, viewPoints } from "./view.js";
 
@@ -40,10 +41,8 @@ export function drawMap(state, canvas, layers = LAYERS) {
   const dpr = fitCanvas(canvas);
   const ctx = canvas.getContext("2d");
   const scene = buildScene(state, canvas.width, canvas.height, dpr);
-  state.view = scene.view;
-  state.xf = scene.xf; // the pointer handlers invert the transform of the frame on screen
   ctx.fillStyle = BACKGROUND;
   ctx.fillRect(0, 0, scene.W, scene.H);
   drawLayers(ctx, scene, layers);
-  state.stats.frames += 1;
+  noteMapFrame(state, scene.view, scene.xf);
 }

@@ -4,7 +4,7 @@
 import { $ } from "../dom.js";
 import { layerRangeText } from "../format.js";
 import { selectedMission } from "../selectors.js";
-import { setMapData, setManualView, setUi } from "../state.js";
+import { setMapData, setUi, setViewMode } from "../state.js";
 
 const TOGGLES = { "show-tracks": "tracks", "show-planned": "planned",
   "show-detections": "detections", "show-truth": "truth" };
@@ -29,11 +29,7 @@ export function mountToolbar(state, poll) {
       if (key === "truth") poll();
     });
   }
-  $("view-select").addEventListener("change", (ev) => {
-    setUi(state, "viewMode", ev.target.value);
-    state.view = null;
-    setManualView(state, null);
-  });
+  $("view-select").addEventListener("change", (ev) => setViewMode(state, ev.target.value));
 }
 
 // the range line: the loaded layer's, or why there is none (kept while a new one loads)

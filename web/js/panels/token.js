@@ -3,6 +3,7 @@
 import { storeToken } from "../api.js";
 import { TOKEN_KEY } from "../config.js";
 import { $ } from "../dom.js";
+import { setToken } from "../state.js";
 import { say } from "./message.js";
 
 export function showTokenForm() {
@@ -17,7 +18,7 @@ export const tokenPanel = {
       ev.preventDefault();
       const t = $("token-input").value.trim();
       if (!t) return;
-      state.token = t;
+      setToken(state, t);
       storeToken(t, sessionStorage, TOKEN_KEY);
       $("token-input").value = "";
       $("token-form").hidden = true;

@@ -4,6 +4,7 @@
 import { TABLE_MS } from "../config.js";
 import { $, el } from "../dom.js";
 import { fleetCountText, vehicleCells } from "../format.js";
+import { noteTableRender } from "../state.js";
 
 export function sortVehicles(list) {
   return [...list].sort((a, b) => a.link - b.link || a.sysid - b.sysid);
@@ -46,6 +47,6 @@ export const vehiclePanel = {
     while (body.children.length > list.length) body.lastChild.remove();
     for (const id of [...rows.keys()]) if (!state.vehicles.has(id)) rows.delete(id);
     $("fleet-count").textContent = fleetCountText(list);
-    state.stats.tableUpdates += 1;
+    noteTableRender(state);
   },
 };
