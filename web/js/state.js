@@ -1,11 +1,13 @@
-// The one owner of dashboard state. Stream messages and REST answers only change it through
-// these functions and mark what became stale (`dirty`); the frame loop then redraws each dirty
-// view at most once per animation frame. No DOM here: window.swarmgcs.state is this object
-// (the browser tests read it) and the unit tests drive it with plain messages.
+// The one owner of dashboard state. Stream messages, REST answers and the operator's input
+// change it only through these functions, which mark the view keys that became stale
+// (`dirty`); the scheduler then redraws the views of those keys. No DOM here:
+// window.swarmgcs.state is this object (the browser tests read it) and the unit tests drive
+// it with plain messages.
 import { LIVE_TRAIL_POINTS, LIVE_TRAIL_STEP_S } from "./config.js";
 import { appendLatest, appendTrail, mergeTracks } from "./merge.js";
 import { updateItems } from "./stream.js";
 
+// the dirty keys views subscribe to (a view's `key`); markAllDirty marks every one
 export const VIEW_KEYS = ["header", "footer", "mission", "map", "plots", "table"];
 
 export function createState(now) {
