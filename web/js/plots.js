@@ -24,6 +24,9 @@ export const PLOTS = [
 ];
 
 const MUTED = "#8a93a3";
+// decimation columns per device pixel: a series is drawn point for point up to 16 points per
+// pixel (4 kept per column), and above that its path stays bounded by the plot's width
+const DECIMATE_PER_PX = 4;
 
 function strokeSeries(ctx, points, X, Y) {
   ctx.beginPath();
@@ -47,7 +50,7 @@ function drawSeries(ctx, S, c, side, box) {
   const Y = (v) => H - B - ((v - lo) / (hi - lo)) * (H - T - B);
   ctx.strokeStyle = c.color;
   ctx.lineWidth = 1.5 * dpr;
-  strokeSeries(ctx, decimate(S.points, t0, t1, Math.max(1, Math.round(W - L - R))), X, Y);
+  strokeSeries(ctx, decimate(S.points, t0, t1, DECIMATE_PER_PX * Math.max(1, Math.round(W - L - R))), X, Y);
   ctx.fillStyle = c.color;
   const x = side === "left" ? 2 * dpr : W - R + 3 * dpr;
   ctx.fillText(fmt(hi), x, T + 8 * dpr);

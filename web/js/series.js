@@ -33,9 +33,10 @@ export function valueRange(points, cfg) {
   return [lo, hi];
 }
 
-// M4 decimation: per pixel column over [t0, t1] keep the first, lowest, highest and last
-// point (in time order) and every gap, which draws the same line as all the points at a cost
-// bounded by the plot's width, however long the mission runs
+// M4 decimation: per column over [t0, t1] keep the first, lowest, highest and last point (in
+// time order) and every gap. With sub-pixel columns this keeps the line's envelope exactly
+// (only anti-aliased edges can differ) at a cost bounded by the plot's width, however long the
+// mission runs; a series of at most 4 points per column is returned as is
 export function decimate(points, t0, t1, columns) {
   if (points.length <= 4 * columns) return points;
   const out = [];
