@@ -1,7 +1,7 @@
 """The one colour map of the faces (matplotlib's viridis at 17 anchors, linear between), numpy
 only; within 6/255 of viridis everywhere.
 
-The dashboard (web/app.js) uses the same anchors, so the PNG from the API, the browser heat map
+The dashboard (web/js/colormap.js) uses the same anchors, so the PNG from the API, the browser heat map
 and the 3D ground texture show a value in the same colour.
 """
 
