@@ -22,6 +22,7 @@ from gcs.apps.common import host_port, setup_logging
 from gcs.apps.gcs import install_stop_signals
 from gcs.config import load_scenario
 from gcs.config.loader import resolve_scenario_path
+from gcs.config.timescale import wall_safe_overrides
 from gcs.domain.mission import TERMINAL, MissionState
 from gcs.engines.fleet_process import FleetProcess
 from gcs.services.fleet_table import render_fleet
@@ -30,7 +31,7 @@ from gcs.services.runtime import GcsRuntime, RuntimeOptions
 log = logging.getLogger("swarmgcs.demo")
 
 DEFAULT_SCENARIO = "search"
-DEMO_TIME_SCALE = 10.0
+BAR_WIDTH = 30
 
 
 def add_demo_arguments(p: argparse.ArgumentParser) -> None:
@@ -42,7 +43,10 @@ def add_demo_arguments(p: argparse.ArgumentParser) -> None:
         help=f"scenario (default: {DEFAULT_SCENARIO})",
     )
     p.add_argument(
-        "--time-scale", type=float, default=None, help="override the scenario's time scale"
+        "--time-scale",
+        type=float,
+        default=None,
+        help="override the scenario's demo time scale ([demo] time_scale)",
     )
     p.add_argument("--listen", type=host_port, default=("127.0.0.1", 0), metavar="HOST:PORT")
     p.add_argument("--http", type=host_port, default=("127.0.0.1", 8080), metavar="HOST:PORT")
@@ -61,35 +65,57 @@ def add_demo_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--log-level", default="WARNING")
 
 
+def demo_overrides(name: str, user: list[str], time_scale: float | None) -> list[str]:
+    """The demo's overrides: its time scale (the option, else the scenario's [demo] one),
+    wall-safe timeouts for it, then the user's own --set (which win)."""
+    base = load_scenario(name, user)
+    scale = time_scale if time_scale is not None else base.demo.time_scale
+    scaled = load_scenario(name, [*user, f"time_scale={scale!r}"])
+    return [f"time_scale={scale!r}", *wall_safe_overrides(scaled, scale), *user]
+
+
+def progress_line(t_s: float, duration_s: float, time_scale: float, wall_s: float) -> str:
+    """'[#####-----]  34 %  2450/7200 s mission time  x12  ~6.6 min left'."""
+    frac = min(1.0, max(0.0, t_s / duration_s)) if duration_s > 0 else 0.0
+    filled = round(frac * BAR_WIDTH)
+    left_s = (duration_s - t_s) / time_scale if time_scale > 0 else float("inf")
+    eta = f"~{left_s / 60:.1f} min left" if left_s >= 90 else f"~{max(left_s, 0):.0f} s left"
+    return (
+        f"[{'#' * filled}{'-' * (BAR_WIDTH - filled)}] {100 * frac:4.0f} %  "
+        f"{t_s:.0f}/{duration_s:g} s mission time  x{time_scale:g}  {eta}  (wall {wall_s:.0f} s)"
+    )
+
+
 def _status_block(rt: GcsRuntime, mission_id: str | None, started: float) -> str:
     lines = []
-    if mission_id is not None:
+    wall = time.monotonic() - started
+    if mission_id is None:
+        n, want = len(rt.cc.store.records), rt.scenario.vehicle_count
+        lines.append(f"waiting for the fleet: {n}/{want} vehicles discovered (wall {wall:.0f} s)")
+    else:
         m = rt.missions.get(mission_id)
         prog = m.program
         t = getattr(prog, "mission_time", lambda: 0.0)() if prog else 0.0
-        lines.append(
-            f"mission {m.id} ({m.record.kind}, {m.scenario.name}): {m.record.state.value}"
-            f"  t = {t:7.1f} / {m.scenario.duration_s:g} s  {m.record.reason}"
-        )
+        head = f"mission {m.id} ({m.record.kind}, {m.scenario.name}): {m.record.state.value}"
+        if m.record.reason:
+            head += f" ({m.record.reason})"
         if prog is not None:
             summary = prog.metrics().get("summary", {})
-            shown = {
-                k: v for k, v in summary.items() if isinstance(v, (int, float)) and v is not None
-            }
-            if shown:
-                lines.append("  " + "  ".join(f"{k}={v:.3g}" for k, v in list(shown.items())[:6]))
-    lines.append(
-        f"wall {time.monotonic() - started:6.1f} s, simulated {rt.cc.clock.now_s():8.1f} s"
-    )
+            shown = [
+                f"{k}={v:.3g}"
+                for k, v in summary.items()
+                if isinstance(v, (int, float)) and not isinstance(v, bool)
+            ]
+            head += ("  " + "  ".join(shown[:5])) if shown else ""
+        lines.append(head)
+        lines.append(progress_line(t, m.scenario.duration_s, m.scenario.time_scale, wall))
     lines.append(render_fleet(rt.cc.store.snapshot().values(), rt.cc.clock.now_s()))
     return "\n".join(lines)
 
 
 async def serve_demo(args: argparse.Namespace) -> int:
     """Run the demo until Ctrl-C (or the mission's end with --exit-after-mission)."""
-    overrides = list(args.overrides)
-    if args.time_scale is not None:
-        overrides.append(f"time_scale={args.time_scale!r}")
+    overrides = demo_overrides(args.scenario, list(args.overrides), args.time_scale)
     scenario = load_scenario(args.scenario, overrides)
     source = resolve_scenario_path(args.scenario)
     stop = asyncio.Event()
@@ -109,11 +135,13 @@ async def serve_demo(args: argparse.Namespace) -> int:
             overrides=overrides,
             log_path=args.log_dir / "sim.log",
             extra_args=["--truth-log", str(truth_path)],
+            own_session=True,
         ).start()
         # the dashboard's "true targets" overlay (shown only when the operator asks); the
         # control center's planners never read it
         rt.truth = TruthLogTail(truth_path)
         print(f"swarmgcs demo: {scenario.name} ({scenario.description})")
+        print(f"  time scale:     x{scenario.time_scale:g} ({' '.join(overrides[:4])})")
         print(
             f"  fleet:          {scenario.uav.count} UAVs + {scenario.ugv.count} UGVs -> udp://127.0.0.1:{port}"
         )
@@ -139,10 +167,13 @@ async def serve_demo(args: argparse.Namespace) -> int:
                         print(_status_block(rt, mission_id, started), flush=True)
                         return 0 if state == MissionState.COMPLETED else 1
                 now = time.monotonic()
-                if now - last_print >= (1.0 if tty else 10.0):
+                if now - last_print >= (1.0 if tty else 5.0):
                     last_print = now
                     block = _status_block(rt, mission_id, started)
-                    print(("\x1b[2J\x1b[H" + block) if tty else block, flush=True)
+                    if tty:  # the whole screen: mission, progress, fleet table
+                        print("\x1b[2J\x1b[H" + block, flush=True)
+                    else:  # a log: the mission and its progress line only
+                        print("\n".join(block.split("\n")[:2]), flush=True)
                 with contextlib.suppress(TimeoutError):
                     await asyncio.wait_for(stop.wait(), 0.25)
         finally:

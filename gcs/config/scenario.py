@@ -35,6 +35,13 @@ class SimConfig(StrictModel):
     offboard_loss_s: float = Field(0.5, gt=0.0, le=60.0)
 
 
+class DemoConfig(StrictModel):
+    """How `swarmgcs demo` plays the scenario: fast enough that a first run shows the mission
+    making progress within seconds (a two-hour search in about ten minutes)."""
+
+    time_scale: float = Field(1.0, gt=0.0, le=1000.0)
+
+
 class Scenario(StrictModel):
     """A complete, validated scenario; the single source of configuration for every process."""
 
@@ -54,6 +61,7 @@ class Scenario(StrictModel):
     search: SearchConfig | None = None
     world: WorldConfig | None = None
     faults: list[FaultEvent] = []
+    demo: DemoConfig = DemoConfig()
 
     @model_validator(mode="after")
     def _mission_sections(self) -> Scenario:

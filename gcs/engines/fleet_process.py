@@ -28,6 +28,7 @@ class FleetProcess:
         overrides: Sequence[str] = (),
         log_path: str | Path | None = None,
         extra_args: Sequence[str] = (),
+        own_session: bool = False,
     ) -> None:
         self.args = [
             sys.executable,
@@ -46,6 +47,9 @@ class FleetProcess:
             self.args += ["--set", ov]
         self.args += list(extra_args)
         self.log_path = Path(log_path) if log_path else None
+        # own_session: a terminal's Ctrl-C does not reach the fleet, so the parent can still
+        # make the vehicles hold before it stops them (the demo)
+        self.own_session = own_session
         self.proc: subprocess.Popen[bytes] | None = None
         self._log = None
 
@@ -56,7 +60,13 @@ class FleetProcess:
             self._log = open(self.log_path, "ab")  # noqa: SIM115 - closed in stop()
         out = self._log if self._log is not None else subprocess.DEVNULL
         env = dict(os.environ, PYTHONUNBUFFERED="1")
-        self.proc = subprocess.Popen(self.args, stdout=out, stderr=subprocess.STDOUT, env=env)
+        self.proc = subprocess.Popen(
+            self.args,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            env=env,
+            start_new_session=self.own_session,
+        )
         return self
 
     @property

@@ -1,8 +1,8 @@
 """The one colour map of the faces (matplotlib's viridis at 17 anchors, linear between), numpy
 only; within 6/255 of viridis everywhere.
 
-The dashboard (web/js/colormap.js) uses the same anchors, so the PNG from the API, the browser heat map
-and the 3D ground texture show a value in the same colour.
+The dashboard (web/js/colormap.js) uses the same anchors, so the PNG from the API, the browser
+heat map and the 3D ground texture show a value in the same colour.
 """
 
 from __future__ import annotations

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import re
 import signal
 import socket
 import subprocess
@@ -100,3 +101,25 @@ def test_demo_stops_everything_on_ctrl_c(tmp_path: Path) -> None:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         s.bind(("127.0.0.1", http))
         s.listen()
+
+
+def test_a_first_run_shows_the_mission_progressing(tmp_path: Path) -> None:
+    """The default demo (the two-hour search at its [demo] time scale) prints a progress line
+    whose mission time advances, well within a first user's patience."""
+    start = time.monotonic()
+    pattern = re.compile(r"(\d+)/7200 s mission time")
+    seen: list[tuple[float, float]] = []  # (wall s, mission s)
+    with _demo(tmp_path, []) as (proc, _http):
+        while not seen or seen[-1][1] - seen[0][1] < 60.0:
+            out = _read_until(proc, "s mission time", 60.0)
+            t = float(pattern.findall(out)[-1])
+            if t > 0.0:
+                seen.append((time.monotonic() - start, t))
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=60)
+    assert "x12" in out
+    first_wall = seen[0][0]
+    rate = (seen[-1][1] - seen[0][1]) / (seen[-1][0] - seen[0][0])
+    print(f"mission time first shown after {first_wall:.1f} s of wall clock; x{rate:.1f}")
+    assert first_wall < 60.0
+    assert rate > 4.0  # the [demo] time scale (x12), give or take a loaded machine

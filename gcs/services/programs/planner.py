@@ -17,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import multiprocessing as mp
 import queue
+import signal
 import threading
 from collections.abc import Callable
 from multiprocessing.connection import Connection
@@ -32,6 +33,8 @@ R = TypeVar("R")
 def _worker(
     conn: Connection, factory: Callable[..., Any], args: tuple[Any, ...], kwargs: dict[str, Any]
 ) -> None:
+    # Ctrl-C reaches the whole process group: the parent decides when the planner stops
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     obj = factory(*args, **kwargs)  # the class arrives pickled by reference: imported here
     while True:
         try:
