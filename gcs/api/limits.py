@@ -8,6 +8,7 @@ than `max_body_bytes`.
 from __future__ import annotations
 
 import json
+from collections.abc import MutableMapping
 from typing import Any
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -68,7 +69,7 @@ class BodySizeLimit:
                     raise BodyTooLargeError
             return message
 
-        async def guarded_send(message: dict[str, Any]) -> None:
+        async def guarded_send(message: MutableMapping[str, Any]) -> None:
             # the app may turn the receive error into its own response: answer 413 instead
             nonlocal answered
             if too_large:

@@ -6,14 +6,16 @@ from typing import Any
 
 from gcs.api.schemas import ErrorOut
 
-
-def _e(description: str) -> dict[str, Any]:
-    return {"model": ErrorOut, "description": description}
+Responses = dict[int | str, dict[str, Any]]
 
 
-E400 = {400: _e("the body is not JSON (or not UTF-8)")}
-E401 = {401: _e("missing or wrong bearer token")}
-E404 = {404: _e("unknown id")}
-E409 = {409: _e("not allowed in the mission's state")}
-E413 = {413: _e("request body too large")}
-BODY = {**E400, **E413}
+def _e(status: int, description: str) -> Responses:
+    return {status: {"model": ErrorOut, "description": description}}
+
+
+E400 = _e(400, "the body is not JSON (or not UTF-8)")
+E401 = _e(401, "missing or wrong bearer token")
+E404 = _e(404, "unknown id")
+E409 = _e(409, "not allowed in the mission's state")
+E413 = _e(413, "request body too large")
+BODY: Responses = {**E400, **E413}

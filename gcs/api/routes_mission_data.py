@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+from collections.abc import Mapping
 from typing import Any, Literal
 
 import numpy as np
@@ -12,6 +13,7 @@ from fastapi import APIRouter, HTTPException, Query, Response, status
 
 from gcs.api.context import Ctx, get_mission
 from gcs.api.png import encode_png
+from gcs.api.responses import Responses
 from gcs.api.schemas import (
     DetectionsOut,
     ErrorOut,
@@ -30,8 +32,10 @@ from gcs.views.colormap import colorize, north_up, value_range
 log = logging.getLogger(__name__)
 router = APIRouter(tags=["mission data"])
 
-E404 = {404: {"model": ErrorOut, "description": "unknown mission, or no such layer yet"}}
-PNG_RESPONSE = {
+E404: Responses = {
+    404: {"model": ErrorOut, "description": "unknown mission, or no such layer yet"}
+}
+PNG_RESPONSE: Responses = {
     200: {
         "content": {"image/png": {"schema": {"type": "string", "format": "binary"}}},
         "description": "the layer as JSON, or with format=png a viridis PNG, north up",
@@ -205,8 +209,8 @@ async def mission_metrics(
 ) -> dict:
     """Summary numbers and time series so far."""
     mission = get_mission(ctx, mission_id)
-    metrics = mission.program.metrics() if mission.program is not None else {}
-    metrics = metrics if isinstance(metrics, dict) else {}
+    metrics: Mapping[str, Any] = mission.program.metrics() if mission.program is not None else {}
+    metrics = metrics if isinstance(metrics, Mapping) else {}
     summary = jsonable(metrics.get("summary") or {})
     return {
         "mission_id": mission.id,

@@ -17,6 +17,7 @@ from gcs.domain.jsonable import finite
 from gcs.domain.mission import TRANSITIONS, MissionState
 from gcs.domain.state import VehicleState
 from gcs.services.commander import CommandResult
+from gcs.services.fleet_store import VehicleRecord
 from gcs.services.missions import Mission
 
 log = logging.getLogger(__name__)
@@ -29,11 +30,11 @@ def _num(x: float | None, digits: int | None) -> float | None:
     return round(x, digits) if digits is not None else float(x)
 
 
-def _vec(v: Sequence[float] | None, digits: int | None) -> list[float | None] | None:
+def _vec(v: Sequence[float | None] | None, digits: int | None) -> list[float | None] | None:
     return None if v is None else [_num(x, digits) for x in v]
 
 
-def heading_deg(s: VehicleState) -> float | None:
+def heading_deg(s: VehicleState | VehicleRecord) -> float | None:
     """GPS heading if the vehicle sends one, else attitude yaw, else the velocity course."""
     h = _num(s.heading_deg, None)
     if h is not None:
@@ -49,7 +50,9 @@ def heading_deg(s: VehicleState) -> float | None:
     return None
 
 
-def vehicle_dict(s: VehicleState, now_s: float, digits: int | None = None) -> dict[str, Any]:
+def vehicle_dict(
+    s: VehicleState | VehicleRecord, now_s: float, digits: int | None = None
+) -> dict[str, Any]:
     """VehicleOut as a dict; `digits` rounds positions/velocities (the stream uses 2).
 
     Reads attributes only, so a fleet store's mutable VehicleRecord (same field names) works
@@ -57,8 +60,10 @@ def vehicle_dict(s: VehicleState, now_s: float, digits: int | None = None) -> di
     """
     vel = _vec(s.vel_ned_m_s, None)
     speed = None
-    if vel is not None and None not in vel:
-        speed = _num(math.sqrt(vel[0] ** 2 + vel[1] ** 2 + vel[2] ** 2), digits)  # type: ignore[operator]
+    if vel is not None:
+        vn, ve, vd = vel
+        if vn is not None and ve is not None and vd is not None:
+            speed = _num(math.sqrt(vn * vn + ve * ve + vd * vd), digits)
     hd = heading_deg(s)
     hb = _num(s.last_heartbeat_s, digits) or 0.0
     age = _num(now_s - s.last_heartbeat_s, digits) or 0.0

@@ -28,6 +28,7 @@ import json
 import logging
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 from starlette.websockets import WebSocket, WebSocketDisconnect
@@ -36,11 +37,17 @@ from gcs.api.serialize import latest_points, mission_dict, program_layers, vehic
 from gcs.domain.jsonable import jsonable
 from gcs.domain.mission import MissionState
 from gcs.services.background import BackgroundLoop
+from gcs.services.missions import Mission
 from gcs.services.runtime import GcsRuntime
 
 log = logging.getLogger(__name__)
 
 EVENTS_KEPT = 30
+
+
+
+def _layer_names(mission: Mission) -> list[str]:
+    return list(program_layers(mission))
 
 
 class LatestBuffer:
@@ -172,15 +179,15 @@ class StreamHub:
         rt = self.runtime
         now = rt.cc.clock.now_s()
         for vid, rec in rt.cc.store.records.items():  # records, not a frozen snapshot per tick
-            self.publish(f"vehicle:{vid}", vehicle_dict(rec, now, self.digits))  # type: ignore[arg-type]
+            self.publish(f"vehicle:{vid}", vehicle_dict(rec, now, self.digits))
         active = rt.missions.active()
         refresh = wall_s >= self._next_overlay
         for m in rt.missions.list():
             if m.id not in self._layer_names or (refresh and m is active):
-                names = self._guarded(f"layers {m.id}", lambda m=m: list(program_layers(m)))
+                names = self._guarded(f"layers {m.id}", partial(_layer_names, m))
                 self._layer_names[m.id] = names or []
-            rec = m.record
-            sig = (rec.state, len(rec.history), rec.reason, tuple(self._layer_names[m.id]))
+            mr = m.record
+            sig = (mr.state, len(mr.history), mr.reason, tuple(self._layer_names[m.id]))
             if self._mission_sig.get(m.id) != sig:  # rebuild a mission's payload only on change
                 self._mission_sig[m.id] = sig
                 self.publish(f"mission:{m.id}", mission_dict(m, self._layer_names[m.id]))

@@ -14,6 +14,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import BinaryIO
 
 
 class FleetProcess:
@@ -51,7 +52,7 @@ class FleetProcess:
         # make the vehicles hold before it stops them (the demo)
         self.own_session = own_session
         self.proc: subprocess.Popen[bytes] | None = None
-        self._log = None
+        self._log: BinaryIO | None = None
 
     def start(self) -> FleetProcess:
         """Spawn the simulator (its output goes to log_path, or is discarded)."""

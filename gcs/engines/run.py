@@ -22,6 +22,7 @@ from typing import Any
 from gcs.config import Scenario
 from gcs.domain.mission import MissionState
 from gcs.engines.fleet_process import FleetProcess
+from gcs.services.programs.search import SearchProgram
 from gcs.services.runtime import GcsRuntime, RuntimeOptions
 
 log = logging.getLogger("swarmgcs.run")
@@ -89,11 +90,9 @@ async def run_mavlink(
                 from gcs.engines.search_scoring import score_search
 
                 fleet.stop()  # flushes the truth log
+                assert isinstance(mission.program, SearchProgram)
                 summary, scoring = score_search(
-                    scenario,
-                    summary,
-                    mission.program.declared,
-                    truth_path,  # type: ignore[attr-defined]
+                    scenario, summary, mission.program.declared, truth_path
                 )
             extra = {
                 "scoring": scoring,

@@ -142,7 +142,7 @@ def run_tasks(
             except Exception as exc:  # the worker died or the task was lost
                 log.warning("run %s lost: %s", fut.key, exc)
                 rec = failed_record(task, exc)
-            records[fut.key] = rec
+            records[str(fut.key)] = rec
             if progress is not None:
                 progress.update(rec)
             fut.release()
@@ -152,4 +152,4 @@ def run_tasks(
             client.cancel(pending)
         if progress is not None:
             progress.close()
-    return [records[key] for key in futures]
+    return [records[str(key)] for key in futures]

@@ -10,11 +10,15 @@ import os
 import stat
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from gcs.link.dialect import swarmgcs as dialect
 
 MAVLink = dialect.MAVLink
 MAVLinkMessage = dialect.MAVLink_message
+# A decoded message as handlers see it: its fields are attributes pymavlink sets per message
+# type at run time, which no static type describes (handlers read them by name).
+Received = Any
 
 
 def new_codec(src_system: int, src_component: int) -> dialect.MAVLink:

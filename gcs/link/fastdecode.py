@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import struct
+from typing import Any
 
 from gcs.link.codec import MAVLink, MAVLinkMessage
 from gcs.link.dialect import swarmgcs as dialect
@@ -32,7 +33,7 @@ _crc16 = dialect.mcrf4xx
 _header = dialect.MAVLink_header
 
 
-def _template(cls: type) -> dict[str, object]:
+def _template(cls: Any) -> dict[str, object]:
     """The attributes pymavlink's constructors set, minus the fields (set per message)."""
     proto = cls(*([0] * len(cls.fieldnames)))
     base = dict(proto.__dict__)
@@ -41,7 +42,7 @@ def _template(cls: type) -> dict[str, object]:
     return base
 
 
-def _spec(cls: type) -> tuple[type, struct.Struct, tuple[int, ...], bytes, tuple[str, ...], dict]:
+def _spec(cls: Any) -> tuple[Any, struct.Struct, tuple[int, ...], bytes, tuple[str, ...], dict]:
     assert sum(cls.lengths) == len(cls.lengths), f"{cls} has arrays"
     names = tuple(cls.fieldnames[i] for i in range(len(cls.fieldnames)))
     return cls, cls.unpacker, tuple(cls.orders), bytes([cls.crc_extra]), names, _template(cls)
@@ -95,7 +96,7 @@ def decode_fast(mav: MAVLink, data: bytes) -> MAVLinkMessage | None:
     t = unpacker.unpack(payload)
     # Built without the constructor chain (two __init__ calls and a throw-away header): the
     # same attributes pymavlink's constructor sets, then the fields in declaration order.
-    msg = _new(cls)
+    msg: Any = _new(cls)
     d = template.copy()
     d.update(zip(names, [t[i] for i in orders], strict=True))
     d["_header"] = _header(msgid, flags, data[3], mlen, data[4], src_sys, src_comp)
@@ -118,6 +119,8 @@ def _check_signature(mav: MAVLink, data: bytes, src_sys: int, src_comp: int) -> 
         if timestamp <= last:
             return False
     elif timestamp + 6000 * 1000 < signing.timestamp:
+        return False
+    if signing.secret_key is None:
         return False
     if hashlib.sha256(signing.secret_key + data[:-6]).digest()[:6] != data[-6:]:
         return False

@@ -22,7 +22,7 @@ from typing import Protocol
 from gcs.clock import SimClock
 from gcs.domain import px4_modes
 from gcs.domain.ids import VehicleId
-from gcs.link.codec import MAVLinkMessage
+from gcs.link.codec import MAVLinkMessage, Received
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.ingest import Ingest
 
@@ -81,7 +81,7 @@ class Commander:
         self.unmatched_acks = 0
         ingest.tap("COMMAND_ACK", self._on_ack)
 
-    def _on_ack(self, vid: VehicleId, msg: MAVLinkMessage) -> None:
+    def _on_ack(self, vid: VehicleId, msg: Received) -> None:
         waiters = self._pending.get((vid, msg.command))
         if not waiters:
             self.unmatched_acks += 1
@@ -108,7 +108,7 @@ class Commander:
         self._pending[key].append(fut)
         start = time.monotonic()
         attempts = 0
-        ack: MAVLinkMessage | None = None
+        ack: Received | None = None
         try:
             while attempts < self.retries and ack is None:
                 msg = mav.MAVLink_command_long_message(

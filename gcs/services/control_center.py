@@ -12,8 +12,9 @@ import asyncio
 import contextlib
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Coroutine
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 from gcs.clock import SimClock
 from gcs.config.scenario import Scenario
@@ -30,6 +31,7 @@ from gcs.services.setpoints import SetpointStreams
 from gcs.services.timesync import TimeSync
 
 log = logging.getLogger(__name__)
+T = TypeVar("T")
 
 GCS_SYSID = 255
 GCS_COMPID = mav.MAV_COMP_ID_MISSIONPLANNER
@@ -179,9 +181,9 @@ class ControlCenter:
             listener(vid.link, data, True)
         return True
 
-    def spawn(self, coro: object, name: str) -> asyncio.Task:
+    def spawn(self, coro: Coroutine[Any, Any, T], name: str) -> asyncio.Task[T]:
         """Run a background coroutine owned by the control center (cancelled at stop)."""
-        task = asyncio.get_running_loop().create_task(coro, name=name)  # type: ignore[arg-type]
+        task = asyncio.get_running_loop().create_task(coro, name=name)
         self._bg.add(task)
         task.add_done_callback(self._bg.discard)
         return task

@@ -25,13 +25,15 @@ _STATE_FIELDS = tuple(f.name for f in dataclasses.fields(VehicleState))
 
 
 class VehicleRecord:
-    """Mutable twin of VehicleState (same field names) owned by the store."""
+    """Mutable twin of VehicleState (same field names) owned by the store.
+
+    Its slots come from VehicleState's fields, so a field added there and not initialized here
+    (or the reverse) fails at the first record, not silently.
+    """
 
     __slots__ = (*_STATE_FIELDS, "addresses", "time_boot_ms_last")
 
     def __init__(self, vid: VehicleId) -> None:
-        for name in _STATE_FIELDS:
-            setattr(self, name, None)
         self.id = vid
         self.kind = VehicleKind.OTHER
         self.mav_type = 0
@@ -42,11 +44,29 @@ class VehicleRecord:
         self.system_status = 0
         self.link_state = LinkState.CONNECTED
         self.last_heartbeat_s = 0.0
+        self.time_boot_s: float | None = None
+        self.pos_ned_m: tuple[float, float, float] | None = None
+        self.vel_ned_m_s: tuple[float, float, float] | None = None
+        self.pos_time_s: float | None = None
+        self.pos_received_s: float | None = None
+        self.lat_deg: float | None = None
+        self.lon_deg: float | None = None
+        self.alt_m: float | None = None
+        self.heading_deg: float | None = None
+        self.attitude_rpy_rad: tuple[float, float, float] | None = None
+        self.battery_remaining_pct: int | None = None
+        self.voltage_v: float | None = None
+        self.landed_state: int | None = None
+        self.home_lat_deg: float | None = None
+        self.home_lon_deg: float | None = None
+        self.home_alt_m: float | None = None
+        self.clock_offset_s: float | None = None
+        self.uid: int | None = None
         self.duplicate = False
         self.peer = ""
         self.messages = 0
         self.lost_count = 0
-        self.extra = {}
+        self.extra: dict[str, float] = {}
         self.addresses: dict[tuple[str, int], float] = {}
         self.time_boot_ms_last = -1
 

@@ -15,12 +15,12 @@ from gcs.clock import SimClock
 from gcs.domain import px4_modes
 from gcs.domain.ids import VehicleId
 from gcs.domain.state import LinkState, VehicleKind
-from gcs.link.codec import MAVLinkMessage
+from gcs.link.codec import Received
 from gcs.link.dialect import swarmgcs as mav
 from gcs.link.transport import Address
 from gcs.services.fleet_store import FleetEvent, FleetStore, VehicleRecord
 
-Tap = Callable[[VehicleId, MAVLinkMessage], None]
+Tap = Callable[[VehicleId, Received], None]
 
 UAV_TYPES = frozenset(
     {
@@ -74,7 +74,7 @@ class Ingest:
         self.unhandled: Counter[str] = Counter()
         self._vids: dict[int, VehicleId] = {}  # (link << 8 | sysid) -> id, built once
         self.from_unknown = 0
-        self._handlers: dict[str, Callable[[VehicleRecord, MAVLinkMessage, float], None]] = {
+        self._handlers: dict[str, Callable[[VehicleRecord, Received, float], None]] = {
             "HEARTBEAT": self._heartbeat,
             "LOCAL_POSITION_NED": self._local_position,
             "GLOBAL_POSITION_INT": self._global_position,
@@ -91,7 +91,7 @@ class Ingest:
         self.taps[msg_type].append(callback)
         return lambda: self.taps[msg_type].remove(callback)
 
-    def handle(self, link_id: int, addr: Address, msg: MAVLinkMessage) -> None:
+    def handle(self, link_id: int, addr: Address, msg: Received) -> None:
         """The hot path: one decoded message from addr on link_id."""
         hdr = msg._header
         key = (link_id << 8) | hdr.srcSystem
@@ -126,7 +126,7 @@ class Ingest:
             for cb in list(taps):
                 cb(vid, msg)
 
-    def _tap(self, mtype: str, vid: VehicleId, msg: MAVLinkMessage) -> None:
+    def _tap(self, mtype: str, vid: VehicleId, msg: Received) -> None:
         taps = self.taps.get(mtype)
         if taps:
             for cb in list(taps):
@@ -149,7 +149,7 @@ class Ingest:
         if not rec.duplicate:
             rec.peer = peer
 
-    def _heartbeat(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _heartbeat(self, rec: VehicleRecord, m: Received, now: float) -> None:
         rec.mav_type = m.type
         rec.kind = (
             VehicleKind.UAV
@@ -186,7 +186,7 @@ class Ingest:
             if rec.clock_offset_s is None or off < rec.clock_offset_s:
                 rec.clock_offset_s = off
 
-    def _local_position(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _local_position(self, rec: VehicleRecord, m: Received, now: float) -> None:
         vals = (m.x, m.y, m.z, m.vx, m.vy, m.vz)
         if not all(map(math.isfinite, vals)):
             self.unhandled["LOCAL_POSITION_NED(non-finite)"] += 1
@@ -197,29 +197,29 @@ class Ingest:
         rec.pos_time_s = m.time_boot_ms / 1000.0
         rec.pos_received_s = now
 
-    def _global_position(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _global_position(self, rec: VehicleRecord, m: Received, now: float) -> None:
         rec.lat_deg = m.lat * 1e-7
         rec.lon_deg = m.lon * 1e-7
         rec.alt_m = m.alt * 1e-3
         if m.hdg != 65535:
             rec.heading_deg = m.hdg / 100.0
 
-    def _attitude(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _attitude(self, rec: VehicleRecord, m: Received, now: float) -> None:
         rec.attitude_rpy_rad = (m.roll, m.pitch, m.yaw)
 
-    def _sys_status(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _sys_status(self, rec: VehicleRecord, m: Received, now: float) -> None:
         rec.battery_remaining_pct = m.battery_remaining if m.battery_remaining >= 0 else None
         rec.voltage_v = m.voltage_battery / 1000.0 if m.voltage_battery != 65535 else None
 
-    def _extended_sys_state(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _extended_sys_state(self, rec: VehicleRecord, m: Received, now: float) -> None:
         rec.landed_state = m.landed_state
 
-    def _home_position(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _home_position(self, rec: VehicleRecord, m: Received, now: float) -> None:
         rec.home_lat_deg = m.latitude * 1e-7
         rec.home_lon_deg = m.longitude * 1e-7
         rec.home_alt_m = m.altitude * 1e-3
 
-    def _autopilot_version(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _autopilot_version(self, rec: VehicleRecord, m: Received, now: float) -> None:
         if rec.uid is not None and m.uid and m.uid != rec.uid:
             self.store.emit(
                 FleetEvent(now, "duplicate_sysid", rec.id, f"uid {rec.uid:#x} and {m.uid:#x}")
@@ -227,6 +227,6 @@ class Ingest:
             rec.duplicate = True
         rec.uid = m.uid or rec.uid
 
-    def _statustext(self, rec: VehicleRecord, m: MAVLinkMessage, now: float) -> None:
+    def _statustext(self, rec: VehicleRecord, m: Received, now: float) -> None:
         text = m.text.decode("utf-8", "replace") if isinstance(m.text, bytes) else str(m.text)
         self.store.emit(FleetEvent(now, "statustext", rec.id, text.rstrip("\x00")))

@@ -9,6 +9,7 @@ map layers, detections, metrics, and an overlay (leader, group centre, planned t
 from __future__ import annotations
 
 import asyncio
+import builtins
 import contextlib
 import itertools
 import json
@@ -118,7 +119,7 @@ class MissionManager:
         except KeyError:
             raise KeyError(f"no mission {mission_id!r}") from None
 
-    def list(self) -> list[Mission]:
+    def list(self) -> builtins.list[Mission]:
         """Missions in creation order."""
         return list(self.missions.values())
 
@@ -172,10 +173,10 @@ class MissionManager:
 
     def recover(
         self,
-        rows: list[dict[str, Any]],
+        rows: builtins.list[dict[str, Any]],
         load: Callable[[str], RecoveryInfo],
         mark_failed: Callable[[dict[str, Any], str], None],
-    ) -> list[str]:
+    ) -> builtins.list[str]:
         """Re-adopt missions a previous control center left running or paused.
 
         rows are mission rows (gcs.store.db); load(id) rebuilds their history. Each mission
@@ -289,7 +290,7 @@ class MissionManager:
         if mission.record.state not in TERMINAL:  # the loop may have failed meanwhile
             self._apply(mission, "abort", reason)
 
-    def restore(self, mission: Mission, history: list[Transition]) -> None:
+    def restore(self, mission: Mission, history: builtins.list[Transition]) -> None:
         """Attach previously recorded transitions (history shown by the API)."""
         mission.record.history[:0] = history
 

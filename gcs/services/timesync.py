@@ -21,7 +21,7 @@ import numpy as np
 from gcs.clock import SimClock
 from gcs.domain.ids import VehicleId
 from gcs.domain.state import LinkState
-from gcs.link.codec import MAVLinkMessage
+from gcs.link.codec import Received
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.background import BackgroundLoop
 from gcs.services.commander import Sender
@@ -59,7 +59,7 @@ class TimeSync:
         ts1 = int(self.clock.now_s() * 1e9)
         return self.sender.send(vid, mav.MAVLink_timesync_message(0, ts1))
 
-    def _on_timesync(self, vid: VehicleId, msg: MAVLinkMessage) -> None:
+    def _on_timesync(self, vid: VehicleId, msg: Received) -> None:
         if msg.tc1 == 0:
             return  # a request from the vehicle's side; we do not serve time
         now = self.clock.now_s()

@@ -28,7 +28,7 @@ from gcs.config.scenario import Scenario
 from gcs.domain.ids import VehicleId
 from gcs.domain.protocol import VELOCITY_MASK
 from gcs.domain.state import LinkState, VehicleKind, VehicleState
-from gcs.link.codec import MAVLinkMessage
+from gcs.link.codec import MAVLinkMessage, Received
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.control_center import ControlCenter
 from gcs.services.mission_sink import MissionSink, NullSink, RecoveryInfo
@@ -44,7 +44,7 @@ Loop = tuple[str, Coroutine[Any, Any, None]]
 class MissionProgramBase(ABC):
     """The lifecycle of a live mission program; subclasses supply what differs by kind."""
 
-    kind: ClassVar[str]
+    kind: str
     # vehicle kinds the program commands (pause, abort and the operator act on these)
     vehicle_kinds: ClassVar[tuple[VehicleKind, ...]]
     # how often run() checks the loops and the duration (simulated seconds)
@@ -121,7 +121,7 @@ class MissionProgramBase(ABC):
         """Seconds of mission since the fleet was taken, pauses excluded."""
         return self.clock.now(now_s)
 
-    def tap(self, msg_type: str, callback: Callable[[VehicleId, MAVLinkMessage], None]) -> None:
+    def tap(self, msg_type: str, callback: Callable[[VehicleId, Received], None]) -> None:
         """Receive a message type from the fleet until the program stops."""
         self._untaps.append(self.cc.ingest.tap(msg_type, callback))
 

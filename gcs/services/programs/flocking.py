@@ -20,15 +20,18 @@ import asyncio
 import logging
 import math
 import time
+from collections.abc import Iterable
 from typing import Any, ClassVar
 
 import numpy as np
+from numpy.typing import NDArray
 
 from gcs.config.scenario import Scenario
 from gcs.domain.frames import GeoOrigin
 from gcs.domain.ids import VehicleId
 from gcs.domain.protocol import FOLLOW_POS_VEL, MAX_SEQUENCE_ELEMENTS
 from gcs.domain.state import LinkState, VehicleKind, VehicleState
+from gcs.link.codec import Received
 from gcs.link.dialect import swarmgcs as mav
 from gcs.services.control_center import ControlCenter
 from gcs.services.mission_sink import RecoveryInfo
@@ -43,6 +46,24 @@ from gcs.swarm.flocking.uav_prediction import LatencyEstimator
 log = logging.getLogger(__name__)
 
 UNCOMPENSATED_HOLD_MS = 60_000  # element 0 stays valid until replaced
+
+
+def ne_rows(values: Iterable[tuple[float, float, float] | None]) -> NDArray[np.float64]:
+    """(N, 2) north/east of telemetry vectors (callers pass only vehicles that have them)."""
+    rows = []
+    for v in values:
+        assert v is not None
+        rows.append((v[0], v[1]))
+    return np.array(rows, dtype=np.float64).reshape(-1, 2)
+
+
+def ned_rows(values: Iterable[tuple[float, float, float] | None]) -> NDArray[np.float64]:
+    """(N, 3) of telemetry vectors (callers pass only vehicles that have them)."""
+    rows = []
+    for v in values:
+        assert v is not None
+        rows.append(v)
+    return np.array(rows, dtype=np.float64).reshape(-1, 3)
 
 
 def uav_state_row(s: VehicleState) -> list[float]:
@@ -116,7 +137,7 @@ class FlockingProgram(MissionProgramBase):
             )
         ]
 
-    def _on_sequence_status(self, vid: VehicleId, msg: mav.MAVLink_message) -> None:
+    def _on_sequence_status(self, vid: VehicleId, msg: Received) -> None:
         self._active_plan[vid] = int(msg.plan_id)
 
     async def _fresh_fleet(
@@ -145,8 +166,8 @@ class FlockingProgram(MissionProgramBase):
             rows.append((s.id.numeric, s, self.clock.vehicle_to_mission(s.id, s.pos_time_s)))
         return UgvStatus(
             ids=np.array([r[0] for r in rows], dtype=np.int64),
-            pos_ne_m=np.array([r[1].pos_ned_m[:2] for r in rows], dtype=float).reshape(-1, 2),
-            vel_ne_m_s=np.array([r[1].vel_ned_m_s[:2] for r in rows], dtype=float).reshape(-1, 2),
+            pos_ne_m=ne_rows(r[1].pos_ned_m for r in rows),
+            vel_ne_m_s=ne_rows(r[1].vel_ned_m_s for r in rows),
             stamp_s=np.array([r[2] for r in rows], dtype=float),
             active_plan_id=np.array(
                 [self._active_plan.get(r[1].id, 0) for r in rows], dtype=np.int64
@@ -337,13 +358,13 @@ class FlockingProgram(MissionProgramBase):
         t = float(np.median(t_ugv))
         t = max(t, self._last_metric_t)  # keep sample times increasing
         self._last_metric_t = t
-        ugv_pos = np.array([s.pos_ned_m[:2] for s in ugvs], dtype=float)
-        ugv_vel = np.array([s.vel_ned_m_s[:2] for s in ugvs], dtype=float)
+        ugv_pos = ne_rows(s.pos_ned_m for s in ugvs)
+        ugv_vel = ne_rows(s.vel_ned_m_s for s in ugvs)
         ugv_pos = ugv_pos + ugv_vel * (t - t_ugv)[:, None]
-        uav_pos = np.array([s.pos_ned_m for s in uavs], dtype=float).reshape(-1, 3)
+        uav_pos = ned_rows(s.pos_ned_m for s in uavs)
         if len(uavs):
             t_uav = np.array([own_time(s) for s in uavs])
-            uav_vel = np.array([s.vel_ned_m_s for s in uavs], dtype=float)
+            uav_vel = ned_rows(s.vel_ned_m_s for s in uavs)
             uav_pos = uav_pos + uav_vel * (t - t_uav)[:, None]
         return t, ugv_pos, uav_pos
 
@@ -364,7 +385,7 @@ class FlockingProgram(MissionProgramBase):
                 sample = self.recorder.record(
                     t,
                     ugv_pos,
-                    np.array([s.vel_ned_m_s[:2] for s in ugvs], dtype=float),
+                    ne_rows(s.vel_ned_m_s for s in ugvs),
                     np.asarray(lp),
                     np.asarray(lv),
                     uav_pos if len(uavs) else None,

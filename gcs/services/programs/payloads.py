@@ -59,7 +59,7 @@ class OverlayPayload(TypedDict, total=False):
 class DetectionPayload(TypedDict, total=False):
     """A target the mission believes it found."""
 
-    id: str
+    id: int | str
     cell: int
     pos_ne_m: list[float]
     first_s: float

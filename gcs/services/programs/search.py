@@ -24,7 +24,7 @@ import numpy as np
 from gcs.config.scenario import Scenario
 from gcs.domain.ids import VehicleId
 from gcs.domain.state import VehicleKind, VehicleState
-from gcs.link.codec import MAVLinkMessage
+from gcs.link.codec import Received
 from gcs.services.control_center import ControlCenter
 from gcs.services.mission_sink import RecoveryInfo
 from gcs.services.programs.base import Loop, MissionProgramBase
@@ -130,7 +130,7 @@ class SearchProgram(MissionProgramBase):
             self.declared.append(Declared(t, float(det.get("vehicle_t_s", t)), det))
 
     # -- observations ----------------------------------------------------------------------------
-    def _on_obs(self, vid: VehicleId, msg: MAVLinkMessage) -> None:
+    def _on_obs(self, vid: VehicleId, msg: Received) -> None:
         if not self.clock.started or self.clock.paused or self.planner is None:
             return
         rec = self.cc.store.record(vid)
@@ -290,7 +290,7 @@ class SearchProgram(MissionProgramBase):
         s["entropy_bits"].append(r.entropy_bits)
         s["detections"].append(float(len(r.detections)))
         self.sink.metric(t, {k: v[-1] for k, v in s.items()})
-        by_id = {u.id: u.pos_ned_m for u in self._uavs()}
+        by_id = {u.id: u.pos_ned_m for u in self._uavs() if u.pos_ned_m is not None}
         self.tracks["t_s"].append(t)
         self.tracks["planned"].append(list(self._planned))
         self.tracks["uav_pos_ned_m"].append(
@@ -354,7 +354,7 @@ class SearchProgram(MissionProgramBase):
             "path_length_m": self.path_length_m,
             "decision_ms_median": float(np.median(dm)) if len(dm) else None,
         }
-        series = {k: list(v) for k, v in self.samples.items()}
+        series: dict[str, Any] = {k: list(v) for k, v in self.samples.items()}
         series["tracks"] = self.tracks
         return summary, series
 
