@@ -43,6 +43,9 @@ fi
 echo "== ruff"
 python -m ruff check .
 
+echo "== import contracts (pyproject.toml [tool.importlinter])"
+lint-imports --no-cache
+
 bash tests/lint_js.sh
 
 echo "== pytest"

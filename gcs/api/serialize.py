@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from gcs.domain.heading import heading_deg
 from gcs.domain.jsonable import finite
 from gcs.domain.mission import TRANSITIONS, MissionState
 from gcs.domain.state import VehicleState
@@ -32,22 +33,6 @@ def _num(x: float | None, digits: int | None) -> float | None:
 
 def _vec(v: Sequence[float | None] | None, digits: int | None) -> list[float | None] | None:
     return None if v is None else [_num(x, digits) for x in v]
-
-
-def heading_deg(s: VehicleState | VehicleRecord) -> float | None:
-    """GPS heading if the vehicle sends one, else attitude yaw, else the velocity course."""
-    h = _num(s.heading_deg, None)
-    if h is not None:
-        return h % 360.0
-    if s.attitude_rpy_rad is not None:
-        yaw = _num(s.attitude_rpy_rad[2], None)
-        if yaw is not None:
-            return math.degrees(yaw) % 360.0
-    if s.vel_ned_m_s is not None:
-        vn, ve = _num(s.vel_ned_m_s[0], None), _num(s.vel_ned_m_s[1], None)
-        if vn is not None and ve is not None and math.hypot(vn, ve) > 0.1:
-            return math.degrees(math.atan2(ve, vn)) % 360.0
-    return None
 
 
 def vehicle_dict(

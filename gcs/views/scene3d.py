@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 import viser
 
-from gcs.api.serialize import heading_deg
 from gcs.config.world import ThreatZone
+from gcs.domain.heading import heading_deg
 from gcs.domain.state import LinkState, VehicleKind, VehicleState
 from gcs.services.background import BackgroundLoop
 from gcs.services.missions import Mission
