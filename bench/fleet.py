@@ -30,7 +30,7 @@ from gcs.config.scenario import Scenario
 from gcs.link.codec import new_codec
 from gcs.link.dialect import swarmgcs as mavlink
 from vehicles_sim.fleet.base import RTL
-from vehicles_sim.framing import VectorPacker
+from vehicles_sim.link.framing import VectorPacker
 from vehicles_sim.runner import SimRunner
 
 

@@ -30,16 +30,16 @@ from gcs.domain.frames import GeoOrigin
 from gcs.link.codec import load_or_create_key
 from gcs.link.dialect import swarmgcs as mavlink
 from vehicles_sim.assignment import VehicleSlot, assign_vehicles
-from vehicles_sim.endpoint import VehicleEndpoint
+from vehicles_sim.link.endpoint import VehicleEndpoint
 from vehicles_sim.fleet.base import FleetBase
 from vehicles_sim.fleet.uav import UavFleet
 from vehicles_sim.fleet.ugv import UgvFleet
-from vehicles_sim.framing import VectorPacker
+from vehicles_sim.link.framing import VectorPacker
 from vehicles_sim.netem import DOWNLINK_DIRECTION, UPLINK_DIRECTION, DelayQueue, Netem
 from vehicles_sim.params import UAV_PARAMS, UGV_PARAMS, ParamSpec
 from vehicles_sim.search_obs import SearchObserver
 from vehicles_sim.spawn import initial_states, seeded
-from vehicles_sim.telemetry import KindContext, Stream, stream_defs
+from vehicles_sim.link.telemetry import KindContext, Stream, stream_defs
 
 Address = tuple[str, int]
 MAX_CATCH_UP_STEPS = 20  # steps per loop pass before input is serviced again

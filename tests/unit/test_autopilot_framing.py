@@ -6,7 +6,7 @@ import numpy as np
 
 from gcs.link.codec import enable_signing, new_codec
 from gcs.link.dialect import swarmgcs as mavlink
-from vehicles_sim.framing import VectorPacker, crc16_rows, sign_frame
+from vehicles_sim.link.framing import VectorPacker, crc16_rows, sign_frame
 
 
 def test_crc_matches_pymavlink_x25() -> None:

@@ -9,7 +9,7 @@ import numpy as np
 
 from gcs.link.dialect import swarmgcs as mavlink
 from tests.contract.conftest import FLYING_UAV, ROVER, RawGcs, scenario
-from vehicles_sim.framing import crc16_rows
+from vehicles_sim.link.framing import crc16_rows
 from vehicles_sim.runner import SimRunner
 
 TARGETED = [

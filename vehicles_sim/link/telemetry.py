@@ -17,7 +17,7 @@ import numpy as np
 from gcs.domain.frames import GeoOrigin
 from gcs.link.dialect import swarmgcs as mavlink
 from vehicles_sim.fleet.base import MISSION, FleetBase
-from vehicles_sim.framing import VectorPacker
+from vehicles_sim.link.framing import VectorPacker
 
 SENSORS = (
     mavlink.MAV_SYS_STATUS_SENSOR_3D_GYRO

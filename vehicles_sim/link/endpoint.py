@@ -35,7 +35,7 @@ from vehicles_sim.fleet.base import (
     UNSUPPORTED,
     Event,
 )
-from vehicles_sim.framing import sign_frame
+from vehicles_sim.link.framing import sign_frame
 from vehicles_sim.netem import Netem
 from vehicles_sim.params import ParamTable
 
