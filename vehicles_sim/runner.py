@@ -7,6 +7,7 @@ vehicle socket. After each step: fleet events -> endpoints, due telemetry -> one
 vehicle, netem releases, search observations.
 
 Tests use `SimRunner(...).start()` (a background thread), `vehicles`, `truth()` and `stop()`.
+The runner composes the layers below it (fleets, link, world) and nothing below imports it.
 """
 
 from __future__ import annotations
@@ -25,25 +26,25 @@ from typing import Any
 
 import numpy as np
 
+from gcs.config.network import NetworkConfig
 from gcs.config.scenario import Scenario
 from gcs.domain.frames import GeoOrigin
 from gcs.link.codec import load_or_create_key
 from gcs.link.dialect import swarmgcs as mavlink
 from vehicles_sim.assignment import VehicleSlot, assign_vehicles
-from vehicles_sim.link.endpoint import VehicleEndpoint
 from vehicles_sim.fleet.base import FleetBase
 from vehicles_sim.fleet.uav import UavFleet
 from vehicles_sim.fleet.ugv import UgvFleet
-from vehicles_sim.link.framing import VectorPacker
-from vehicles_sim.netem import DOWNLINK_DIRECTION, UPLINK_DIRECTION, DelayQueue, Netem
+from vehicles_sim.link.context import Address, KindLinkState, LinkServices
+from vehicles_sim.link.endpoint import VehicleEndpoint
+from vehicles_sim.link.telemetry import KindContext, KindTelemetry, build_streams, stream_defs
+from vehicles_sim.netem import DOWNLINK_DIRECTION, UPLINK_DIRECTION, Netem
 from vehicles_sim.params import UAV_PARAMS, UGV_PARAMS, ParamSpec
 from vehicles_sim.search_obs import SearchObserver
 from vehicles_sim.spawn import initial_states, seeded
-from vehicles_sim.link.telemetry import KindContext, Stream, stream_defs
 
-Address = tuple[str, int]
 MAX_CATCH_UP_STEPS = 20  # steps per loop pass before input is serviced again
-SIGN_EPOCH_S = 1420070400  # MAVLink signing timestamps count 10 us units since 2015-01-01
+UPLOAD_POLL_S = 0.05  # how often pending mission uploads are checked for timeouts
 
 
 @dataclass
@@ -62,16 +63,17 @@ class RunnerStats:
 
 @dataclass
 class KindRuntime:
-    """Everything per vehicle kind: fleet, identity arrays, streams, endpoints."""
+    """Everything per vehicle kind: fleet, telemetry (with the link counters), endpoints."""
 
     fleet: FleetBase
-    ctx: KindContext
-    streams: dict[int, Stream]
-    seq: np.ndarray
-    sign_ts: np.ndarray
-    sysid: np.ndarray
+    telemetry: KindTelemetry
     param_specs: tuple[ParamSpec, ...]
     endpoints: list[VehicleEndpoint] = field(default_factory=list)
+
+    @property
+    def link(self) -> KindLinkState:
+        """Sequence numbers and signing timestamps of this kind's vehicles."""
+        return self.telemetry.link
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +96,12 @@ def _raise_fd_limit(needed: int) -> None:
         target = hard if hard == resource.RLIM_INFINITY else min(hard, max(needed, soft))
         with contextlib.suppress(ValueError, OSError):
             resource.setrlimit(resource.RLIMIT_NOFILE, (target, hard))
+
+
+def _netem(net: NetworkConfig, direction: str, seed: str) -> Netem:
+    # netem.py's direction tables are dict[str, str] whose values are the members of
+    # gcs.config.network.Direction; netem.py is being reworked elsewhere, so not retyped here.
+    return Netem(net.impairment(direction), seed)  # type: ignore[arg-type]
 
 
 def follow_radius_m(scenario: Scenario) -> float:
@@ -126,11 +134,11 @@ class SimRunner:
         home = scenario.home
         self.origin = GeoOrigin(home.lat_deg, home.lon_deg, home.alt_m)
         signing = scenario.link.signing
-        self.signing_key = load_or_create_key(signing.key_file) if signing.enabled else None
-        self.allow_unsigned = bool(signing.allow_unsigned)
-        self.delay = DelayQueue()
-        self.pending_uploads: set[VehicleEndpoint] = set()
-        self.param_packer = VectorPacker(mavlink.MAVLink_param_value_message)
+        self.services = LinkServices(
+            self.origin,
+            load_or_create_key(signing.key_file) if signing.enabled else None,
+            bool(signing.allow_unsigned),
+        )
         self.stats = RunnerStats()
         self.t_s = 0.0
         self.step_count = 0
@@ -142,6 +150,7 @@ class SimRunner:
         )
         _raise_fd_limit(len(self.slots) + 256)
         self.kinds: dict[str, KindRuntime] = {}
+        self._uav_fleet: UavFleet | None = None
         self._build_fleets()
         self.selector = selectors.DefaultSelector()
         self._wake_r, self._wake_w = socket.socketpair()
@@ -153,7 +162,11 @@ class SimRunner:
         except BaseException:
             self.close()
             raise
-        self.search = SearchObserver.for_scenario(scenario, self) if scenario.world else None
+        self.search = None
+        if scenario.world is not None and self._uav_fleet is not None:
+            self.search = SearchObserver.for_scenario(
+                scenario.world, self._uav_fleet, self.kinds["uav"].endpoints, self.seed
+            )
         self.step_hooks: list[Callable[[float], None]] = []  # called after every physics step
         if scenario.faults:
             from vehicles_sim.faults import FaultInjector
@@ -171,7 +184,7 @@ class SimRunner:
             timeout = 5.0
             if sc.flocking is not None:
                 timeout = max(5.0, 2.0 * sc.flocking.n_tau * sc.flocking.period_s)
-            fleet: FleetBase = UavFleet(
+            uav = UavFleet(
                 [sc.uav.airframe] * sc.uav.count,
                 st.uav_state(),
                 self.origin,
@@ -179,12 +192,13 @@ class SimRunner:
                 follow_radius_m(sc),
                 timeout,
             )
-            fleet.failsafe_action[:] = 1 if sc.link.uav_failsafe_action == "rtl" else 0  # type: ignore[attr-defined]
-            self._add_kind("uav", fleet, mavlink.MAV_TYPE_FIXED_WING, UAV_PARAMS, rng, fastest)
+            uav.failsafe_action[:] = 1 if sc.link.uav_failsafe_action == "rtl" else 0
+            self._uav_fleet = uav
+            self._add_kind("uav", uav, mavlink.MAV_TYPE_FIXED_WING, UAV_PARAMS, rng, fastest)
         if sc.ugv.count:
             st = initial_states(seeded(sc.ugv.spawn, self.seed), sc.ugv.count)
             n_tau = sc.flocking.n_tau if sc.flocking is not None else 3
-            fleet = UgvFleet(
+            ugv = UgvFleet(
                 st.pos_ned_m[:, :2],
                 st.velocity_ne_m_s(),
                 sc.ugv.accel_max_m_s2,
@@ -192,7 +206,7 @@ class SimRunner:
                 self.origin,
                 n_tau,
             )
-            self._add_kind("ugv", fleet, mavlink.MAV_TYPE_GROUND_ROVER, UGV_PARAMS, rng, fastest)
+            self._add_kind("ugv", ugv, mavlink.MAV_TYPE_GROUND_ROVER, UGV_PARAMS, rng, fastest)
 
     def _add_kind(
         self,
@@ -211,19 +225,10 @@ class SimRunner:
         sysid = np.array([s.sysid for s in slots], dtype=np.int64)
         uid = np.frombuffer(os.urandom(8 * n), dtype=np.uint64).copy()
         ctx = KindContext(fleet, self.origin, mav_type, sysid, uid, np.zeros(n, dtype=np.int64))
-        # Spread vehicles over as many physics steps of the fastest period as there are
-        # groups of ~64: few vehicles share one packing pass, many are load-balanced.
-        steps_per_period = max(1, round(1.0 / (fastest_hz * self.dt_s)))
-        buckets = max(1, min(steps_per_period, math.ceil(n / 64)))
-        phase = (rng.permutation(n) % buckets) * self.dt_s
-        streams = {
-            msgid: Stream(msgid, sdef, phase, self.dt_s)
-            for msgid, sdef in stream_defs(kind, sc.sim.telemetry_hz, sc.sim.heartbeat_hz).items()
-        }
-        sign_ts = np.full(n, int((time.time() - SIGN_EPOCH_S) * 1e5), dtype=np.int64)
-        self.kinds[kind] = KindRuntime(
-            fleet, ctx, streams, np.zeros(n, dtype=np.int64), sign_ts, sysid, specs
-        )
+        defs = stream_defs(fleet.capabilities, sc.sim.telemetry_hz, sc.sim.heartbeat_hz)
+        streams = build_streams(defs, n, self.dt_s, fastest_hz, rng)
+        link = KindLinkState(sysid, np.array([s.link for s in slots]), self.services.signing_key)
+        self.kinds[kind] = KindRuntime(fleet, KindTelemetry(ctx, streams, link), specs)
 
     def _open_endpoints(self, bind_host: str) -> None:
         net = self.scenario.network
@@ -244,20 +249,27 @@ class SimRunner:
                 api = ("127.0.0.1", self.api_base_port + slot.index)
             up_dir, down_dir = UPLINK_DIRECTION[slot.kind], DOWNLINK_DIRECTION[slot.kind]
             ep = VehicleEndpoint(
-                self,
-                rt,
+                self.services,
+                rt.fleet,
+                rt.telemetry,
+                rt.param_specs,
                 slot,
                 sock,
                 (host, port + slot.link),
                 api,
-                Netem(net.impairment(up_dir), f"{self.seed}:{slot.index}:{up_dir}"),  # type: ignore[arg-type]
-                Netem(net.impairment(down_dir), f"{self.seed}:{slot.index}:{down_dir}"),  # type: ignore[arg-type]
+                _netem(net, up_dir, f"{self.seed}:{slot.index}:{up_dir}"),
+                _netem(net, down_dir, f"{self.seed}:{slot.index}:{down_dir}"),
             )
             rt.endpoints.append(ep)
             self.endpoints.append(ep)
             self.selector.register(sock, selectors.EVENT_READ, ep.on_readable)
 
     # ---- public API ------------------------------------------------------------------------------
+    @property
+    def signing_key(self) -> bytes | None:
+        """The MAVLink 2 signing key in force (None: unsigned)."""
+        return self.services.signing_key
+
     @property
     def vehicles(self) -> list[VehicleInfo]:
         """Every vehicle's identity and ports, in global index order."""
@@ -294,9 +306,8 @@ class SimRunner:
                     "vel_ned_m_s": f.velocity_ned_m_s().copy(),
                     "mode": f.mode.copy(),
                     "armed": f.armed.copy(),
+                    **f.truth_extras(),
                 }
-                if kind == "uav":
-                    out[kind]["state"] = f.state.copy()  # type: ignore[attr-defined]
             return out
 
     def counters(self) -> dict[str, int]:
@@ -373,11 +384,11 @@ class SimRunner:
             for key, _ in self.selector.select(timeout):
                 with self.lock:
                     key.data()
-            if self.pending_uploads and t_io >= next_poll:
-                next_poll = t_io + 0.05
+            polls = self.services.polls
+            if polls and t_io >= next_poll:
+                next_poll = t_io + UPLOAD_POLL_S
                 with self.lock:
-                    for ep in list(self.pending_uploads):
-                        ep.poll_upload(t_io)
+                    polls.poll(t_io)
             stats.io_time_s += time.monotonic() - t_io
 
     def _step(self) -> None:
@@ -400,32 +411,12 @@ class SimRunner:
             hook(t)
         for rt in self.kinds.values():
             self._telemetry(rt, t)
-        self.delay.release(t)
+        self.services.delay.release(t)
         self.stats.telemetry_time_s += time.perf_counter() - t1
 
     def _telemetry(self, rt: KindRuntime, t: float) -> None:
-        buckets: dict[int, list[bytes]] = {}
-        signed = self.signing_key is not None
+        buckets, count = rt.telemetry.due_frames(t)
         eps = rt.endpoints
-        count = 0
-        for stream in rt.streams.values():
-            idx = stream.due(t)
-            if idx.size == 0:
-                continue
-            cols = stream.sdef.build(rt.ctx, idx, t)
-            seqs = rt.seq[idx]
-            rt.seq[idx] += 1
-            frames = stream.packer.pack(cols, seqs, rt.sysid[idx], 1, signed)
-            rows = idx.tolist()
-            if signed:
-                frames = [eps[i].sign(f) for i, f in zip(rows, frames, strict=True)]
-            for i, f in zip(rows, frames, strict=True):
-                bucket = buckets.get(i)
-                if bucket is None:
-                    buckets[i] = [f]
-                else:
-                    bucket.append(f)
-            count += len(rows)
         for i, frames in buckets.items():
             eps[i].broadcast(frames[0] if len(frames) == 1 else b"".join(frames))
         self.stats.telemetry_messages += count

@@ -9,15 +9,14 @@ from __future__ import annotations
 
 import logging
 import math
-from typing import TYPE_CHECKING, Any
+from collections.abc import Sequence
+from typing import Any, Protocol
 
 import numpy as np
 
-from gcs.config.scenario import Scenario
+from gcs.config.world import WorldConfig
 from gcs.link.dialect import swarmgcs as mavlink
-
-if TYPE_CHECKING:
-    from vehicles_sim.runner import SimRunner
+from vehicles_sim.fleet.uav import UavFleet
 
 CELLS_PER_PART = 60
 log = logging.getLogger(__name__)
@@ -53,31 +52,45 @@ def obs_messages(
     return out
 
 
+class Radio(Protocol):
+    """How a UAV's observations leave: its endpoint, to every telemetry destination."""
+
+    def pack(self, msg: Any) -> bytes:
+        """Frame one message as this vehicle."""
+        ...
+
+    def broadcast(self, data: bytes) -> None:
+        """Send to every telemetry destination."""
+        ...
+
+
 class SearchObserver:
     """Steps the world and emits every airborne UAV's observations at `sensor.rate_hz`."""
 
-    def __init__(self, runner: SimRunner, world: Any, rate_hz: float) -> None:
-        self.runner = runner
+    def __init__(
+        self, fleet: UavFleet, radios: Sequence[Radio], world: Any, rate_hz: float
+    ) -> None:
+        self.fleet = fleet
+        self.radios = radios
         self.world = world
         self.period_s = 1.0 / rate_hz
         self.next_s = 0.0
-        n = runner.kinds["uav"].fleet.n if "uav" in runner.kinds else 0
+        n = fleet.n
         self.seq = np.zeros(n, dtype=np.int64)
         self.violations = np.zeros(n, dtype=np.int64)
         self.observations = 0
 
     @classmethod
-    def for_scenario(cls, scenario: Scenario, runner: SimRunner) -> SearchObserver | None:
+    def for_scenario(
+        cls, config: WorldConfig, fleet: UavFleet, radios: Sequence[Radio], seed: int
+    ) -> SearchObserver | None:
         """None (with a warning) if the world module is not available."""
-        assert scenario.world is not None
         try:
             from vehicles_sim.world import World
         except ImportError as exc:
             log.warning("search world unavailable (%s): no SWARM_SEARCH_OBS", exc)
             return None
-        if "uav" not in runner.kinds:
-            return None
-        return cls(runner, World(scenario.world, runner.seed), scenario.world.sensor.rate_hz)
+        return cls(fleet, radios, World(config, seed), config.sensor.rate_hz)
 
     def step(self, t_s: float) -> None:
         """Observe if the sensor period has elapsed."""
@@ -86,18 +99,17 @@ class SearchObserver:
         self.next_s += self.period_s
         if self.next_s <= t_s:
             self.next_s = t_s + self.period_s
-        rt = self.runner.kinds["uav"]
-        fleet = rt.fleet
+        fleet = self.fleet
         self.world.step(t_s)
         pos = fleet.position_ned_m()
-        airborne = np.flatnonzero(~fleet.on_ground)  # type: ignore[attr-defined]
+        airborne = np.flatnonzero(~fleet.on_ground)
         for i in airborne.tolist():
             p = pos[i].copy()
             if self.world.is_violation(p):
                 self.violations[i] += 1
             cells, detected = self.world.observe(p, t_s)
-            ep = rt.endpoints[i]
+            radio = self.radios[i]
             for msg in obs_messages(int(self.seq[i]), t_s, (p[0], p[1]), cells, detected):
-                ep.broadcast(ep.pack(msg))
+                radio.broadcast(radio.pack(msg))
             self.seq[i] += 1
             self.observations += 1

@@ -105,7 +105,10 @@ def uav_velocity(
 
 
 def rover_velocity_accel(
-    vel_ne_m_s: np.ndarray, vel_sp_ne_m_s: np.ndarray, dt_s: float, accel_ff_ne_m_s2: np.ndarray
+    vel_ne_m_s: np.ndarray,
+    vel_sp_ne_m_s: np.ndarray,
+    dt_s: float,
+    accel_ff_ne_m_s2: np.ndarray | float,
 ) -> np.ndarray:
     """Dead-beat velocity tracking: reach the setpoint in one step if the accel limit allows."""
     return (vel_sp_ne_m_s - vel_ne_m_s) / dt_s + accel_ff_ne_m_s2

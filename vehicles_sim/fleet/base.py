@@ -11,6 +11,7 @@ the vehicle clock (time_boot_ms), not the wall clock, when time_scale != 1.
 
 from __future__ import annotations
 
+import enum
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
@@ -51,6 +52,15 @@ def each(mask: np.ndarray) -> list[int]:
     return np.flatnonzero(mask).tolist() if mask.any() else []
 
 
+class Capability(enum.Enum):
+    """What only some vehicle kinds can do; the value completes "<kind> cannot ..."."""
+
+    TAKEOFF = "take off"
+    LAND = "land"
+    FOLLOW_TARGET = "follow a target"
+    ACCEL_SEQUENCE = "run acceleration sequences"
+
+
 @dataclass(frozen=True, slots=True)
 class Event:
     """Something vehicle `index` must report: kind in {mode, reached, current, text, armed}."""
@@ -65,7 +75,9 @@ class FleetBase(ABC):
     """Arrays and per-vehicle logic common to both kinds; subclasses provide the physics."""
 
     kind = "base"
+    noun = "vehicles"  # plural, for "<noun> cannot take off"
     supported_modes: frozenset[int] = frozenset()
+    capabilities: frozenset[Capability] = frozenset()
 
     def __init__(self, n: int, origin: GeoOrigin, endurance_s: float) -> None:
         self.n = n
@@ -173,6 +185,35 @@ class FleetBase(ABC):
         self.cruise_speed_m_s[i] = speed_m_s
         return ACCEPTED, ""
 
+    @abstractmethod
+    def reposition(self, i: int, ne_m: tuple[float, float], alt_rel_m: float) -> tuple[int, str]:
+        """DO_REPOSITION: go to a point (alt_rel_m NaN: keep the altitude) and hold there."""
+
+    # ---- kind-specific commands: UNSUPPORTED unless the kind declares the capability -----------
+    def unsupported(self, cap: Capability) -> str:
+        """'' if this kind can do `cap`, else why not (checked before a command's arguments)."""
+        return "" if cap in self.capabilities else f"{self.noun} cannot {cap.value}"
+
+    def takeoff(self, i: int, alt_rel_m: float | None) -> tuple[int, str]:
+        """NAV_TAKEOFF to `alt_rel_m` above home (None: the kind's default)."""
+        return UNSUPPORTED, self.unsupported(Capability.TAKEOFF)
+
+    def land(self, i: int, ne_m: tuple[float, float] | None) -> tuple[int, str]:
+        """NAV_LAND at a point (None: home)."""
+        return UNSUPPORTED, self.unsupported(Capability.LAND)
+
+    def offer_centre(
+        self, i: int, stamp_s: float, pos_ned: np.ndarray, vel_ned: np.ndarray
+    ) -> bool:
+        """A FOLLOW_TARGET report (position, velocity at `stamp_s`); False if not kept."""
+        return False
+
+    def insert_sequence(
+        self, i: int, plan_id: int, t0_s: float, dt_s: float, acc_ne: np.ndarray
+    ) -> bool:
+        """A SWARM_ACCEL_SEQUENCE plan; False if not kept."""
+        return False
+
     def setpoint(
         self, i: int, kind: int, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray
     ) -> None:
@@ -240,14 +281,14 @@ class FleetBase(ABC):
         back = self.in_failsafe & ~silent
         for i in each(back):
             self.in_failsafe[i] = False
-            prev = self.resume_mode[i]
+            resume = self.resume_mode[i]
             self.resume_mode[i] = None
             self.text(i, "GCS link regained", mavlink.MAV_SEVERITY_NOTICE)
-            if prev is not None and prev != self.mode[i]:
-                if prev == OFFBOARD:
+            if resume is not None and resume != self.mode[i]:
+                if resume == OFFBOARD:
                     # fresh setpoints are needed again; treat the gap as just starting now
                     self.sp_time_s[i] = self.t_s
-                self.set_mode(i, prev, by_user=False)
+                self.set_mode(i, resume, by_user=False)
 
     def _failsafe_mode(self, i: int) -> int:
         return HOLD
@@ -262,3 +303,37 @@ class FleetBase(ABC):
     @abstractmethod
     def velocity_ned_m_s(self) -> np.ndarray:
         """(N, 3) local NED velocities."""
+
+    @abstractmethod
+    def step(self, t_s: float, dt_s: float) -> None:
+        """Advance the whole fleet to simulated time t_s (one physics step of dt_s)."""
+
+    # ---- views the telemetry reads (vectorized over rows `idx`) -----------------------------
+    @abstractmethod
+    def attitude(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(roll, pitch, yaw) per vehicle, radians."""
+
+    @abstractmethod
+    def body_rates_rad_s(self, idx: np.ndarray) -> tuple[Any, Any, Any]:
+        """(roll, pitch, yaw) rates of rows idx: arrays, or scalars where a kind has none."""
+
+    @abstractmethod
+    def landed_state(self) -> np.ndarray:
+        """MAV_LANDED_STATE per vehicle."""
+
+    def airspeed_m_s(self, idx: np.ndarray) -> np.ndarray:
+        """VFR_HUD airspeed; without an air-data model, the ground speed."""
+        vel = self.velocity_ned_m_s()[idx]
+        return np.hypot(vel[:, 0], vel[:, 1])
+
+    def throttle_pct(self, idx: np.ndarray) -> np.ndarray:
+        """VFR_HUD throttle; without a thrust model, 50 % while armed."""
+        return np.where(self.armed[idx], 50, 0)
+
+    def sequence_report(self, idx: np.ndarray) -> dict[str, Any]:
+        """SWARM_SEQUENCE_STATUS columns; only kinds with ACCEL_SEQUENCE stream it."""
+        return {"plan_id": 0, "element": 0, "buffered": 0, "delayed_steps": 0, "starved_steps": 0}
+
+    def truth_extras(self) -> dict[str, np.ndarray]:
+        """Kind-specific ground truth beyond positions, velocities, modes (copies)."""
+        return {}

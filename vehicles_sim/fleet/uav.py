@@ -57,6 +57,7 @@ from vehicles_sim.fleet.base import (
     SP_POS,
     SP_VEL,
     TAKEOFF,
+    Capability,
     FleetBase,
     each,
 )
@@ -70,7 +71,9 @@ class UavFleet(FleetBase):
     """All UAVs of a simulator process; `state` rows are [v, gamma, chi, north, east, down]."""
 
     kind = "uav"
+    noun = "fixed-wing UAVs"
     supported_modes = frozenset({HOLD, MISSION, RTL, LAND, TAKEOFF, FOLLOW, OFFBOARD})
+    capabilities = frozenset({Capability.TAKEOFF, Capability.LAND, Capability.FOLLOW_TARGET})
 
     def __init__(
         self,
@@ -133,11 +136,26 @@ class UavFleet(FleetBase):
         """(roll = bank mu, pitch = flight-path angle, yaw = heading): a point mass has no AoA."""
         return self.bank_rad, self.state[:, GAMMA], self.state[:, CHI]
 
+    def body_rates_rad_s(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.rates[idx, 0], self.rates[idx, 1], self.rates[idx, 2]
+
     def landed_state(self) -> np.ndarray:
         """MAV_LANDED_STATE per UAV."""
         out = np.where(self.on_ground, 1, 2)
         out = np.where(~self.on_ground & (self.guide == G_TAKEOFF), 3, out)
         return np.where(~self.on_ground & (self.guide == G_LAND), 4, out)
+
+    def airspeed_m_s(self, idx: np.ndarray) -> np.ndarray:
+        """The model's true airspeed (no wind: the state's v)."""
+        return self.state[idx, V]
+
+    def throttle_pct(self, idx: np.ndarray) -> np.ndarray:
+        """Thrust as a percentage of the airframe's maximum."""
+        return np.round(100.0 * self.thrust_n[idx] / self.params.thrust_max_n[idx])
+
+    def truth_extras(self) -> dict[str, np.ndarray]:
+        """The 3-DOF state rows [v, gamma, chi, north, east, down]."""
+        return {"state": self.state.copy()}
 
     # ---- commands --------------------------------------------------------------------------------
     def _disarm_refusal(self, i: int) -> str:

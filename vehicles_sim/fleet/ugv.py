@@ -10,6 +10,8 @@ Rovers cannot take off, land or follow a target (those commands are UNSUPPORTED)
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from gcs.domain.frames import GeoOrigin
@@ -41,6 +43,7 @@ from vehicles_sim.fleet.base import (
     SP_ACC,
     SP_POS,
     SP_VEL,
+    Capability,
     FleetBase,
     each,
 )
@@ -52,7 +55,9 @@ class UgvFleet(FleetBase):
     """All rovers of a simulator process: (N, 2) north/east position and velocity."""
 
     kind = "ugv"
+    noun = "rovers"
     supported_modes = frozenset({HOLD, MISSION, RTL, OFFBOARD})
+    capabilities = frozenset({Capability.ACCEL_SEQUENCE})
 
     def __init__(
         self,
@@ -98,9 +103,24 @@ class UgvFleet(FleetBase):
         zeros = np.zeros(self.n)
         return zeros, zeros, self.yaw_rad
 
+    def body_rates_rad_s(self, idx: np.ndarray) -> tuple[float, float, np.ndarray]:
+        """Level: only the yaw rate."""
+        return 0.0, 0.0, self.yaw_rate_rad_s[idx]
+
     def landed_state(self) -> np.ndarray:
         """Always MAV_LANDED_STATE_ON_GROUND."""
         return np.ones(self.n, dtype=np.int64)
+
+    def sequence_report(self, idx: np.ndarray) -> dict[str, Any]:
+        """The control-input buffer's last lookup and step counters."""
+        buf, look = self.buffer, self.last_lookup
+        return {
+            "plan_id": look.plan_id[idx] if look is not None else 0,
+            "element": look.element[idx] if look is not None else 0,
+            "buffered": buf.buffered()[idx],
+            "delayed_steps": np.minimum(buf.delayed_steps[idx], 2**32 - 1),
+            "starved_steps": np.minimum(buf.starved_steps[idx], 2**32 - 1),
+        }
 
     # ---- commands --------------------------------------------------------------------------------
     def _enter_mode(self, i: int, mode: int) -> tuple[int, str]:

@@ -16,7 +16,8 @@ import numpy as np
 
 from gcs.domain.frames import GeoOrigin
 from gcs.link.dialect import swarmgcs as mavlink
-from vehicles_sim.fleet.base import MISSION, FleetBase
+from vehicles_sim.fleet.base import MISSION, Capability, FleetBase
+from vehicles_sim.link.context import KindLinkState
 from vehicles_sim.link.framing import VectorPacker
 
 SENSORS = (
@@ -117,11 +118,7 @@ def local_position_ned(ctx: KindContext, idx: np.ndarray, t_s: float) -> dict[st
 def attitude(ctx: KindContext, idx: np.ndarray, t_s: float) -> dict[str, Any]:
     f = ctx.fleet
     roll, pitch, yaw = (a[idx] for a in f.attitude())
-    rates = getattr(f, "rates", None)
-    if rates is not None:
-        rr, pr, yr = rates[idx, 0], rates[idx, 1], rates[idx, 2]
-    else:
-        rr, pr, yr = 0.0, 0.0, f.yaw_rate_rad_s[idx]  # type: ignore[attr-defined]
+    rr, pr, yr = f.body_rates_rad_s(idx)
     return {
         "time_boot_ms": _ms(t_s),
         "roll": roll,
@@ -204,39 +201,18 @@ def vfr_hud(ctx: KindContext, idx: np.ndarray, t_s: float) -> dict[str, Any]:
     f = ctx.fleet
     vel = f.velocity_ned_m_s()[idx]
     pos = f.position_ned_m()[idx]
-    ground = np.hypot(vel[:, 0], vel[:, 1])
-    air = getattr(f, "state", None)
-    airspeed = air[idx, 0] if air is not None else ground
-    thrust = getattr(f, "thrust_n", None)
-    throttle = (
-        np.round(100.0 * thrust[idx] / f.params.thrust_max_n[idx])  # type: ignore[attr-defined]
-        if thrust is not None
-        else np.where(f.armed[idx], 50, 0)
-    )
     return {
-        "airspeed": airspeed,
-        "groundspeed": ground,
+        "airspeed": f.airspeed_m_s(idx),
+        "groundspeed": np.hypot(vel[:, 0], vel[:, 1]),
         "heading": np.round(np.degrees(f.attitude()[2][idx])) % 360,
-        "throttle": throttle,
+        "throttle": f.throttle_pct(idx),
         "alt": ctx.origin.alt_m - pos[:, 2],
         "climb": -vel[:, 2],
     }
 
 
 def sequence_status(ctx: KindContext, idx: np.ndarray, t_s: float) -> dict[str, Any]:
-    f = ctx.fleet
-    buf = f.buffer  # type: ignore[attr-defined]
-    look = f.last_lookup  # type: ignore[attr-defined]
-    plan = look.plan_id[idx] if look is not None else 0
-    element = look.element[idx] if look is not None else 0
-    return {
-        "time_usec": int(t_s * 1e6),
-        "plan_id": plan,
-        "element": element,
-        "buffered": buf.buffered()[idx],
-        "delayed_steps": np.minimum(buf.delayed_steps[idx], 2**32 - 1),
-        "starved_steps": np.minimum(buf.starved_steps[idx], 2**32 - 1),
-    }
+    return {"time_usec": int(t_s * 1e6), **ctx.fleet.sequence_report(idx)}
 
 
 def autopilot_version(ctx: KindContext, idx: np.ndarray, t_s: float) -> dict[str, Any]:
@@ -259,7 +235,9 @@ class StreamDef:
     default_hz: float  # 0: only on request / SET_MESSAGE_INTERVAL
 
 
-def stream_defs(kind: str, telemetry_hz: float, heartbeat_hz: float) -> dict[int, StreamDef]:
+def stream_defs(
+    capabilities: frozenset[Capability], telemetry_hz: float, heartbeat_hz: float
+) -> dict[int, StreamDef]:
     """Message id -> definition for one vehicle kind (rates from the scenario's [sim])."""
     m = mavlink
     defs = {
@@ -287,7 +265,7 @@ def stream_defs(kind: str, telemetry_hz: float, heartbeat_hz: float) -> dict[int
             m.MAVLink_autopilot_version_message, autopilot_version, 0.0
         ),
     }
-    if kind == "ugv":
+    if Capability.ACCEL_SEQUENCE in capabilities:
         defs[m.MAVLINK_MSG_ID_SWARM_SEQUENCE_STATUS] = StreamDef(
             m.MAVLink_swarm_sequence_status_message, sequence_status, telemetry_hz
         )
@@ -333,3 +311,58 @@ class Stream:
         self.next_due_s[idx] = nxt
         self.earliest_s = float(self.next_due_s.min())
         return idx
+
+
+def build_streams(
+    defs: dict[int, StreamDef], n: int, dt_s: float, fastest_hz: float, rng: np.random.Generator
+) -> dict[int, Stream]:
+    """Schedules for N vehicles: one phase per vehicle shared by all its streams."""
+    # Spread vehicles over as many physics steps of the fastest period as there are
+    # groups of ~64: few vehicles share one packing pass, many are load-balanced.
+    steps_per_period = max(1, round(1.0 / (fastest_hz * dt_s)))
+    buckets = max(1, min(steps_per_period, math.ceil(n / 64)))
+    phase = (rng.permutation(n) % buckets) * dt_s
+    return {msgid: Stream(msgid, sdef, phase, dt_s) for msgid, sdef in defs.items()}
+
+
+class KindTelemetry:
+    """A kind's streams over its link counters: the per-step vectorized pass, and one-offs."""
+
+    def __init__(self, ctx: KindContext, streams: dict[int, Stream], link: KindLinkState):
+        self.ctx = ctx
+        self.streams = streams
+        self.link = link
+
+    def pack_one(self, i: int, msgid: int) -> bytes:
+        """One message of stream `msgid` for vehicle i now (REQUEST_MESSAGE, events)."""
+        stream = self.streams[msgid]
+        link = self.link
+        idx = np.array([i])
+        cols = stream.sdef.build(self.ctx, idx, self.ctx.fleet.t_s)
+        seq = np.array([link.next_seq(i)])
+        frame = stream.packer.pack(cols, seq, link.sysid[idx], 1, link.signed)[0]
+        return link.sign(i, frame) if link.signed else frame
+
+    def due_frames(self, t_s: float) -> tuple[dict[int, list[bytes]], int]:
+        """Every frame due at t_s grouped by vehicle row (one datagram each), and their count."""
+        buckets: dict[int, list[bytes]] = {}
+        link = self.link
+        signed = link.signed
+        count = 0
+        for stream in self.streams.values():
+            idx = stream.due(t_s)
+            if idx.size == 0:
+                continue
+            cols = stream.sdef.build(self.ctx, idx, t_s)
+            frames = stream.packer.pack(cols, link.take_seqs(idx), link.sysid[idx], 1, signed)
+            rows = idx.tolist()
+            if signed:
+                frames = link.sign_rows(rows, frames)
+            for i, f in zip(rows, frames, strict=True):
+                bucket = buckets.get(i)
+                if bucket is None:
+                    buckets[i] = [f]
+                else:
+                    bucket.append(f)
+            count += len(rows)
+        return buckets, count
