@@ -107,8 +107,12 @@ class VehicleEndpoint:
         self.setpoints = SetpointHandlers(fleet, self.i, services.origin, self, self.counters)
         self.missions = MissionProtocol(fleet, self.i, self, services.polls)
         self.param_protocol = ParamProtocol(self.params, self.link, services.param_packer, self)
+        self.handlers = self._dispatch_table()
+
+    def _dispatch_table(self) -> dict[str, MessageHandler]:
+        """Message name -> handler, for every type the vehicle acts on."""
         cmd, sp, mp, pp = self.commands, self.setpoints, self.missions, self.param_protocol
-        self.handlers: dict[str, MessageHandler] = {
+        return {
             "HEARTBEAT": self._on_heartbeat,
             "COMMAND_LONG": cmd.on_command_long,
             "COMMAND_INT": cmd.on_command_int,
