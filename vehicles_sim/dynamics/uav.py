@@ -4,15 +4,16 @@ State rows are [v, gamma, chi, north, east, down]: airspeed (m/s), flight-path a
 climbs), compass heading from north (rad), local NED position (m; z points down).
 Inputs are thrust T (N), load factor n (-) and bank angle mu (rad).
 
-Errata (DESIGN.md section 6): W is a weight in newtons (W = m g; the chapter's 14,400 "kg" is a
-mass), and the parasite term of (6.27) carries the air density: D = 0.5 rho v^2 S CD0 +
-2 k n^2 W^2 / (rho v^2 S). With z down, (6.2)'s z_dot = -v sin(gamma) is the down rate.
+Errata in the chapter, corrected so the units agree: W is a weight in newtons (W = m g; the
+chapter's 14,400 "kg" is a mass), and the parasite term of (6.27) carries the air density:
+D = 0.5 rho v^2 S CD0 + 2 k n^2 W^2 / (rho v^2 S). With z down, (6.2)'s z_dot = -v sin(gamma)
+is the down rate.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -56,8 +57,8 @@ class UavParams:
     def from_airframes(cls, airframes: Sequence[UavAirframe]) -> UavParams:
         """One row per airframe (the scenario's airframe repeated for a homogeneous fleet)."""
 
-        def col(get: object) -> np.ndarray:
-            return np.array([get(a) for a in airframes], dtype=float)  # type: ignore[operator]
+        def col(get: Callable[[UavAirframe], float | None]) -> np.ndarray:
+            return np.array([get(a) for a in airframes], dtype=float)  # None -> NaN
 
         return cls(
             mass_kg=col(lambda a: a.mass_kg),

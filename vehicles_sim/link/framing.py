@@ -1,10 +1,11 @@
 """Vectorized MAVLink 2 framing for hot telemetry: one numpy pass packs a message for N vehicles.
 
-pymavlink's `pack` costs ~8 us per message; at 1,000 vehicles x ~35 messages/s that alone is a
-third of a core. Here the payloads of all due vehicles are filled as one structured array, the
-trailing-zero truncation and the CRC-16/MCRF4XX (with the message's crc_extra) are computed
-column-wise with a lookup table, and the frames come out byte-identical to pymavlink's (the tests
-check it). Signing is appended per frame by `sign_frame` (SHA-256 has no vector form here).
+pymavlink's `pack` is pure Python per message, and one process streams telemetry for thousands
+of vehicles: packing them one by one would cost a large share of a core. Here the payloads of
+all due vehicles are filled as one structured array, the trailing-zero truncation and the
+CRC-16/MCRF4XX (with the message's crc_extra) are computed column-wise with a lookup table, and
+the frames come out byte-identical to pymavlink's (the tests check it). Signing is appended per
+frame by `sign_frame` (SHA-256 has no vector form here).
 """
 
 from __future__ import annotations
@@ -12,9 +13,11 @@ from __future__ import annotations
 import hashlib
 import re
 import struct
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
+
+from gcs.link.dialect.swarmgcs import MAVLink_message
 
 _NP_TYPES = {
     "d": "<f8",
@@ -41,6 +44,7 @@ def _crc_table() -> np.ndarray:
 _CRC_TABLE = _crc_table()
 
 
+_mcrf4xx: Callable[[bytes, int], int] | None
 try:  # pymavlink's own fast path (a C extension) for few rows
     from fastcrc.crc16 import mcrf4xx as _mcrf4xx
 except ImportError:  # pragma: no cover - pymavlink falls back the same way
@@ -69,11 +73,11 @@ def crc16_rows(data: np.ndarray, crc_extra: int) -> np.ndarray:
     return crc & 0xFFFF
 
 
-def payload_dtype(msg_cls: type) -> np.dtype:
+def payload_dtype(msg_cls: type[MAVLink_message]) -> np.dtype:
     """The wire layout of a pymavlink message class as a packed numpy structured dtype."""
-    fmt = msg_cls.unpacker.format  # type: ignore[attr-defined]
+    fmt = msg_cls.unpacker.format
     tokens = re.findall(r"(\d*)([a-zA-Z])", fmt.lstrip("<"))
-    names = msg_cls.ordered_fieldnames  # type: ignore[attr-defined]
+    names = msg_cls.ordered_fieldnames
     if len(tokens) != len(names):
         raise ValueError(f"{msg_cls.__name__}: cannot map format {fmt} onto {names}")
     fields: list[tuple] = []
@@ -86,7 +90,7 @@ def payload_dtype(msg_cls: type) -> np.dtype:
         else:
             fields.append((name, _NP_TYPES[code]))
     dt = np.dtype(fields)
-    if dt.itemsize != msg_cls.unpacker.size:  # type: ignore[attr-defined]
+    if dt.itemsize != msg_cls.unpacker.size:
         raise ValueError(f"{msg_cls.__name__}: dtype size {dt.itemsize} != wire size")
     return dt
 
@@ -94,13 +98,13 @@ def payload_dtype(msg_cls: type) -> np.dtype:
 class VectorPacker:
     """Packs one message type for many senders at once (MAVLink 2, optional signed flag)."""
 
-    def __init__(self, msg_cls: type) -> None:
+    def __init__(self, msg_cls: type[MAVLink_message]) -> None:
         self.msg_cls = msg_cls
         self.dtype = payload_dtype(msg_cls)
         self.length = self.dtype.itemsize
-        self.msgid = int(msg_cls.id)  # type: ignore[attr-defined]
-        self.crc_extra = int(msg_cls.crc_extra)  # type: ignore[attr-defined]
-        self.name = msg_cls.msgname  # type: ignore[attr-defined]
+        self.msgid = int(msg_cls.id)
+        self.crc_extra = int(msg_cls.crc_extra)
+        self.name = msg_cls.msgname
 
     def payloads(self, n: int, columns: Mapping[str, object]) -> np.ndarray:
         """(n, L) payload bytes from per-field columns (scalars broadcast; missing fields 0)."""

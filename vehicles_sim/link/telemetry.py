@@ -230,7 +230,7 @@ def autopilot_version(ctx: KindContext, idx: np.ndarray, t_s: float) -> dict[str
 class StreamDef:
     """A message the vehicle can stream or send on request."""
 
-    msg_cls: type
+    msg_cls: type[mavlink.MAVLink_message]
     build: Builder
     default_hz: float  # 0: only on request / SET_MESSAGE_INTERVAL
 
