@@ -1,10 +1,10 @@
 """COMMAND_LONG / COMMAND_INT (and SET_MODE) for one vehicle: validate, call the fleet, ACK.
 
 Every command gets exactly one COMMAND_ACK, then a STATUSTEXT with the reason if there is one,
-then any reply the command asked for (MESSAGE_INTERVAL, a requested message): QGroundControl
-and MAVSDK wait for the ACK before they look for the reply. Arguments are checked here (NaN,
-range, frame); what a vehicle kind can do at all is the fleet's answer (`FleetBase.unsupported`),
-asked before the arguments so a rover answers UNSUPPORTED whatever it was sent.
+then any reply the command asked for (MESSAGE_INTERVAL, a requested message), in that order.
+Arguments are checked here (NaN, range, frame); what a vehicle kind can do at all is the
+fleet's answer (`FleetBase.unsupported`), asked before the arguments so a rover answers
+UNSUPPORTED whatever it was sent. `execute` runs a command without the ACK, for tests.
 """
 
 from __future__ import annotations

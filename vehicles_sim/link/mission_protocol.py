@@ -92,9 +92,7 @@ class MissionProtocol:
         self.out.send(self.out.pack(ack), addr)
 
     def _request_item(self, up: Upload) -> None:
-        req = mavlink.MAVLink_mission_request_int_message(
-            up.sys, up.comp, up.next, up.mission_type
-        )
+        req = mavlink.MAVLink_mission_request_int_message(up.sys, up.comp, up.next, up.mission_type)
         self.out.send(self.out.pack(req), up.addr)
         up.deadline = self.clock() + MISSION_TIMEOUT_S
 
