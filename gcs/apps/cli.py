@@ -15,7 +15,7 @@ from gcs.config import ScenarioError
 
 # name -> (module, add-arguments function, run function, help)
 _COMMANDS: dict[str, tuple[str, str, str, str]] = {
-    "sim": ("vehicles_sim.cli", "add_sim_arguments", "run_sim", "run a scenario's simulated fleet"),
+    "sim": ("gcs.apps.sim", "add_sim_arguments", "run_sim", "run a scenario's simulated fleet"),
     "gcs": ("gcs.apps.gcs", "add_gcs_arguments", "run_gcs", "run the control center"),
     "demo": (
         "gcs.apps.demo",

@@ -12,37 +12,27 @@ import sys
 import threading
 from types import FrameType
 
+from gcs.apps.common import host_port, positive_float
 from gcs.config import ScenarioError, load_scenario
 
 
-def _host_port(text: str) -> tuple[str, int]:
-    host, sep, port = text.rpartition(":")
-    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
-        raise argparse.ArgumentTypeError(f"expected HOST:PORT, got {text!r}")
-    return host, int(port)
+def _remote(text: str) -> tuple[str, int]:
+    """A HOST:PORT to send to (port 0 is not an address)."""
+    host, port = host_port(text)
+    if port == 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: port 0 is not a destination")
+    return host, port
 
 
 def _port(text: str) -> int:
-    if not text.isdigit() or not 0 < int(text) < 65536:
-        raise argparse.ArgumentTypeError(f"expected a UDP port, got {text!r}")
-    return int(text)
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
-    return value
+    return _remote(f"127.0.0.1:{text}")[1]
 
 
 def add_sim_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of `swarmgcs sim`."""
     parser.add_argument("scenario", metavar="SCENARIO", help="scenario name or TOML path")
     parser.add_argument(
-        "--gcs", type=_host_port, default=None, metavar="HOST:PORT",
+        "--gcs", type=_remote, default=None, metavar="HOST:PORT",
         help="control center address (default: the scenario's link.gcs_host:gcs_port)",
     )  # fmt: skip
     parser.add_argument(
@@ -50,7 +40,7 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> None:
         help="also send vehicle i's telemetry to 127.0.0.1:N+i (MAVSDK / MAVProxy)",
     )  # fmt: skip
     parser.add_argument(
-        "--time-scale", type=_positive, default=None, metavar="X",
+        "--time-scale", type=positive_float, default=None, metavar="X",
         help="simulated seconds per wall second (default: the scenario's time_scale)",
     )  # fmt: skip
     parser.add_argument(
