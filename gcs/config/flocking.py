@@ -127,8 +127,15 @@ class FlockingConfig(StrictModel):
     - `follow_centroid_weight`: N w |centroid - leader|^2 / 2 moves the flock as a whole, closing
       the centroid offset a bounded per-agent pull leaves without squeezing the lattice;
     - `effort_weight`, penalties for the bounds of 6.6, the barrier below `safety_distance_m`
-      (11 m: a healthy lattice sits at 14-15 m; a lower barrier let agents stack in pairs);
+      (11 m: a healthy lattice sits at 14-15 m; a lower barrier let agents stack in pairs).
+      The barrier (10^4) and the acceleration-norm penalty (10^3) are stiff so that the
+      transient keeps 0.5 d: at 10^3 / 10 the plans traded spacing for catching the leader
+      and used the box's corners (|a| up to 14 m/s^2) that the rovers clip to 10, so the
+      executed paths came closer than planned (tuning seeds, README);
     - `samples_per_step` (cost quadrature points per period), `pair_margin_m` (pruning);
+    - `continuous_barrier`: the barrier acts on each pair's exact closest approach within
+      every plan block, not only at the samples (sampled once per period, two rovers could
+      plan to pass through each other between samples);
     - delay compensation (6.2.5): `n_tau` periods of delay covered; the downlink delay is
       measured from the rovers' executed-plan reports; before the first measurement the
       controller assumes `assumed_downlink_delay_s` (None: n_tau * T when the reports carry
@@ -155,6 +162,10 @@ class FlockingConfig(StrictModel):
     # independent loss p the chance a plan never arrives is p^copies (the rover drops repeats)
     plan_copies: int = Field(2, ge=1, le=5)
     samples_per_step: int = Field(1, ge=1, le=20)
+    continuous_barrier: bool = True
+    # the compiled cost (gcs/swarm/flocking/kernels.py) or the numpy reference it is tested
+    # against; same numbers to rounding
+    cost_kernel: Literal["numba", "numpy"] = "numba"
     consensus_weight: float = Field(1.0, ge=0.0)
     consensus_scale_m_s: float | None = Field(None, gt=0.0)
     follow_position_scale_m: float | None = Field(5.0, gt=0.0)
@@ -162,8 +173,8 @@ class FlockingConfig(StrictModel):
     follow_centroid_weight: float = Field(0.5, ge=0.0)
     effort_weight: float = Field(0.01, ge=0.0)
     speed_penalty_weight: float = Field(10.0, ge=0.0)
-    accel_penalty_weight: float = Field(10.0, ge=0.0)
-    barrier_weight: float = Field(1000.0, ge=0.0)
+    accel_penalty_weight: float = Field(1000.0, ge=0.0)
+    barrier_weight: float = Field(10000.0, ge=0.0)
     pair_margin_m: float = Field(10.0, ge=0.0)
     assumed_downlink_delay_s: float | None = Field(None, ge=0.0)
     pso: PsoConfig = PsoConfig()

@@ -10,6 +10,7 @@ from gcs.config.base import StrictModel
 from gcs.config.faults import FaultEvent
 from gcs.config.flocking import FlockingConfig
 from gcs.config.network import LinkConfig, NetworkConfig
+from gcs.config.safety import SafetyConfig
 from gcs.config.search import SearchConfig
 from gcs.config.vehicles import UavFleetConfig, UgvFleetConfig
 from gcs.config.world import WorldConfig
@@ -54,6 +55,7 @@ class Scenario(StrictModel):
     search: SearchConfig | None = None
     world: WorldConfig | None = None
     faults: list[FaultEvent] = []
+    safety: SafetyConfig = SafetyConfig()
 
     @model_validator(mode="after")
     def _mission_sections(self) -> Scenario:
@@ -61,6 +63,18 @@ class Scenario(StrictModel):
             raise ValueError("mission 'flocking' needs a [flocking] section")
         if self.mission == "search" and (self.search is None or self.world is None):
             raise ValueError("mission 'search' needs [search] and [world] sections")
+        d_m = self.flocking.d_m if self.flocking is not None else None
+        radius = self.safety.ugv_radius_for(d_m)
+        if self.safety.ugv_contact_m >= radius:
+            raise ValueError(
+                f"safety.ugv_contact_m ({self.safety.ugv_contact_m}) must be below the UGV "
+                f"safety radius ({radius})"
+            )
+        if d_m is not None and radius >= d_m:
+            raise ValueError(
+                f"safety.ugv_radius_m ({radius}) must be below flocking.d_m ({d_m}): a "
+                "healthy lattice would be a loss of separation"
+            )
         for k, f in enumerate(self.faults):
             count = self.uav.count if f.vehicle_kind == "uav" else self.ugv.count
             if f.index >= count:
@@ -68,6 +82,12 @@ class Scenario(StrictModel):
                     f"faults[{k}].index = {f.index}: the scenario has {count} {f.vehicle_kind}s"
                 )
         return self
+
+    @property
+    def ugv_safety_radius_m(self) -> float:
+        """The UGV safety radius this scenario is judged by ([safety], else 0.5 flocking.d_m)."""
+        d_m = self.flocking.d_m if self.flocking is not None else None
+        return self.safety.ugv_radius_for(d_m)
 
     @property
     def vehicle_count(self) -> int:

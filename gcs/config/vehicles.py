@@ -13,6 +13,21 @@ from pydantic import Field, model_validator
 from gcs.config.base import StrictModel
 
 G_M_S2 = 9.8  # the chapter's g
+# Random sequential placement jams near 55 % of the densest packing; asking for more than
+# this fraction of the strict bound would take unbounded attempts, so it is refused at once.
+RANDOM_SPAWN_FILL = 0.45
+
+
+def random_spawn_capacity(radius_m: float, min_separation_m: float) -> int | None:
+    """How many vehicles a random spawn may place in its disc (None: no separation asked).
+
+    Points at least s apart in a disc of radius R have disjoint s/2 discs inside radius
+    R + s/2, so at most (1 + 2R/s)^2 fit; random placement is allowed RANDOM_SPAWN_FILL of it.
+    """
+    if min_separation_m <= 0.0:
+        return None
+    bound = (1.0 + 2.0 * radius_m / min_separation_m) ** 2
+    return max(1, int(RANDOM_SPAWN_FILL * bound))
 
 
 class ExplicitState(StrictModel):
@@ -32,12 +47,20 @@ class ExplicitSpawn(StrictModel):
 
 
 class RandomSpawn(StrictModel):
-    """Positions uniform in a disc, headings uniform, speeds uniform in [0, speed_max]."""
+    """Positions uniform in a disc, headings uniform, speeds uniform in [speed_min, speed_max].
+
+    Every pair starts at least `min_separation_m` apart. With `braking_accel_m_s2` set the
+    start is also *feasible*: every pair stays at least `min_separation_m` apart while every
+    vehicle brakes to a stop along its heading at that deceleration (at most the fleet's
+    accel_max), so at least one collision-free evolution exists from the start, whatever the
+    controller does next; a pair closing at v needs about min_separation + v^2 / (4 a).
+    """
 
     kind: Literal["random"] = "random"
     center_ned_m: tuple[float, float] = (0.0, 0.0)
     radius_m: float = Field(50.0, gt=0.0)
     min_separation_m: float = Field(0.0, ge=0.0)
+    braking_accel_m_s2: float | None = Field(None, gt=0.0)
     speed_min_m_s: float = Field(0.0, ge=0.0)
     speed_max_m_s: float = Field(0.0, ge=0.0)
     altitude_m: float = 0.0
@@ -58,6 +81,20 @@ class GridSpawn(StrictModel):
 Spawn = Annotated[ExplicitSpawn | RandomSpawn | GridSpawn, Field(discriminator="kind")]
 
 
+def _check_spawn(spawn: ExplicitSpawn | RandomSpawn | GridSpawn, count: int) -> None:
+    """Explicit states match the count; a random disc can hold the count."""
+    if isinstance(spawn, ExplicitSpawn) and len(spawn.states) != count:
+        raise ValueError(f"spawn.states has {len(spawn.states)} entries but count is {count}")
+    if isinstance(spawn, RandomSpawn):
+        cap = random_spawn_capacity(spawn.radius_m, spawn.min_separation_m)
+        if cap is not None and count > cap:
+            raise ValueError(
+                f"count = {count} vehicles do not fit spawn.radius_m = {spawn.radius_m} with "
+                f"spawn.min_separation_m = {spawn.min_separation_m}: random placement holds at "
+                f"most {cap}"
+            )
+
+
 class UgvFleetConfig(StrictModel):
     """Ground rovers: double integrator (6.1) with acceleration and speed bounds (6.6)."""
 
@@ -68,10 +105,13 @@ class UgvFleetConfig(StrictModel):
     spawn: Spawn = RandomSpawn()
 
     @model_validator(mode="after")
-    def _explicit_count(self) -> UgvFleetConfig:
-        if isinstance(self.spawn, ExplicitSpawn) and len(self.spawn.states) != self.count:
+    def _spawn_fits(self) -> UgvFleetConfig:
+        _check_spawn(self.spawn, self.count)
+        braking = getattr(self.spawn, "braking_accel_m_s2", None)
+        if braking is not None and braking > self.accel_max_m_s2:
             raise ValueError(
-                f"spawn.states has {len(self.spawn.states)} entries but count is {self.count}"
+                f"spawn.braking_accel_m_s2 = {braking} exceeds accel_max_m_s2 = "
+                f"{self.accel_max_m_s2}: the rovers cannot brake that hard"
             )
         return self
 
@@ -128,9 +168,6 @@ class UavFleetConfig(StrictModel):
     loiter_radius_m: float = Field(400.0, gt=0.0)
 
     @model_validator(mode="after")
-    def _explicit_count(self) -> UavFleetConfig:
-        if isinstance(self.spawn, ExplicitSpawn) and len(self.spawn.states) != self.count:
-            raise ValueError(
-                f"spawn.states has {len(self.spawn.states)} entries but count is {self.count}"
-            )
+    def _spawn_fits(self) -> UavFleetConfig:
+        _check_spawn(self.spawn, self.count)
         return self

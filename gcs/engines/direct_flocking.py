@@ -8,6 +8,9 @@ per-message delays and losses in simulated time:
 - control center -> UAV group centre (tau_ca) into each UAV's centre buffer; each UAV runs the
   velocity-vector guidance on board at `flocking.uav.rate_hz` from the newest centre it holds
   (6.2.5.3), knowing the other UAVs' states for the priority avoidance.
+Separation is judged on the simulated truth at every physics step by the one monitor
+(gcs/swarm/safety.py): its whole-run `safety_*` keys sit in the summary next to the
+steady-state ones.
 Everything random (spawn, delays, losses, the optimizer) comes from one seed.
 """
 
@@ -30,6 +33,7 @@ from gcs.engines.results import write_results
 from gcs.swarm.flocking.controller import FlockingController, UavStates
 from gcs.swarm.flocking.delay_buffers import CentreBuffer, FleetInputBuffer, UgvCentre, UgvStatus
 from gcs.swarm.flocking.metrics import FlockingRecorder
+from gcs.swarm.safety import SeparationMonitor
 from vehicles_sim.autopilot import velocity_vector_control
 from vehicles_sim.dynamics import UavParams, step_uav, step_ugv
 from vehicles_sim.spawn import initial_states as sim_initial_states
@@ -132,6 +136,7 @@ def run_direct_flocking(
     uav_cmd = uav[:, :3].copy()
 
     recorder = FlockingRecorder(cfg.d_m, cfg.range_m)
+    monitor = SeparationMonitor.from_config(scenario.safety, cfg.d_m)
     tracks: dict[str, list[Any]] = {
         "t_s": [],
         "ugv_pos_ne_m": [],
@@ -146,6 +151,7 @@ def run_direct_flocking(
     acc = np.zeros((n_ugv, 2))
     for step in range(steps + 1):
         t = step * dt
+        monitor.update(t, ugv_pos, uav[:, 3:6] if n_uav else None, ugv_ids, uav_ids)
         if step % telemetry_every == 0:
             _, _, active, _ = inputs.select(t)
             for r in range(n_ugv):
@@ -213,7 +219,7 @@ def run_direct_flocking(
 
     series = recorder.series()
     series["tracks"] = tracks
-    return FlockingRun(scenario, seed, recorder.summary(), series)
+    return FlockingRun(scenario, seed, {**recorder.summary(), **monitor.summary()}, series)
 
 
 def _deliver(

@@ -6,7 +6,8 @@ autopilot (vehicles_sim.dynamics / autopilot, honouring turn_radius_min_m), stee
 plan by the same `track_velocity_command` a MAVLink setpoint stream would carry. Each UAV's
 sensor looks at `world.sensor.rate_hz`; every look goes to the controller exactly as a
 SWARM_SEARCH_OBS would (cells + reports, no truth). Metrics are scored against the world's
-truth on the side.
+truth on the side, and the UAVs' separation (aviation's horizontal AND vertical minimums) by
+the one monitor (gcs/swarm/safety.py) at every physics step.
 
 flight="kinematic" instead moves each UAV exactly along its plan's arcs (6.35 with the turn
 limit), which isolates planning from tracking in tests and comparisons.
@@ -26,6 +27,7 @@ from numpy.typing import NDArray
 from gcs.config.scenario import Scenario
 from gcs.engines.direct_flocking import initial_states
 from gcs.engines.results import write_results
+from gcs.swarm.safety import SeparationMonitor
 from gcs.swarm.search.controller import SearchController, UavSearchState
 from gcs.swarm.search.metrics import SearchMetrics
 from gcs.swarm.search.track_plan import TrackPlan, track_velocity_command
@@ -91,6 +93,8 @@ def run_direct_search(
     metrics = SearchMetrics(world.target_ids, ctrl.searchable, 1.5 * wcfg.area.cell_size_m)
     _, _, state = initial_states(scenario, seed)
     ids = [scenario.uav.sysid_base + k for k in range(scenario.uav.count)]
+    monitor = SeparationMonitor.from_config(scenario.safety, None)
+    id_array = np.asarray(ids, dtype=np.int64)
     params = UavParams.from_airframes([scenario.uav.airframe] * len(ids))
     dt = 1.0 / physics_hz
     # endurance t_max (6.3.1.1): past it the UAVs stop searching (they would be heading home)
@@ -106,6 +110,7 @@ def run_direct_search(
     track_pos: list[list[list[float]]] = []
     for step in range(n_steps + 1):
         t = step * dt
+        monitor.update(t, uav_pos_ned_m=state[:, NORTH : DOWN + 1], uav_ids=id_array)
         flying = t < endurance_s
         if t >= next_obs - 1e-9 and flying:
             looks = world.observe_many(state[:, NORTH : DOWN + 1], t)
@@ -160,7 +165,7 @@ def run_direct_search(
         for _ in range(int(np.count_nonzero(now_inside & ~inside))):
             metrics.on_violation()
         inside = now_inside
-    summary = metrics.summary(path_m, ctrl.decision_ms)
+    summary = {**metrics.summary(path_m, ctrl.decision_ms), **monitor.summary(ugv=False)}
     series: dict[str, Any] = dict(metrics.series)
     series["tracks"] = {"t_s": track_t, "uav_ids": ids, "uav_pos_ned_m": track_pos}
     extra = {

@@ -3,8 +3,10 @@
 Paper scenario (section 6.2.4, with a 90-degree leader turn at 60-120 s): converges within
 15 s (median over seeds), stays converged through the turn, UAVs settle circling at 0.9-1.5
 r_circle >= 95% of the time, never below v_min, no UAV pair closer than 100 m; N = 100
-converges within 30 s with no pair closer than 0.5 d; delay compensation keeps the flock
-converged where the uncompensated controller does not.
+converges within 30 s; delay compensation keeps the flock converged where the uncompensated
+controller does not. Safety is checked over the WHOLE run on the simulated truth at every
+physics step (the separation monitor's keys): from the feasible spawn no UGV pair comes
+inside 0.5 d, none touches, and no two UAVs lose separation.
 """
 
 from __future__ import annotations
@@ -17,8 +19,18 @@ import pytest
 from gcs.config import load_scenario
 from gcs.engines.direct_flocking import run_direct_flocking
 from gcs.engines.results import FLOCKING_SUMMARY_KEYS, read_results
+from gcs.swarm.safety import SAFETY_SUMMARY_KEYS
 
 UGV_ONLY = ["uav.count=0", 'uav.spawn={ kind = "random" }']
+
+
+def assert_safe_whole_run(summary: dict, d_m: float) -> None:
+    """No UGV pair inside 0.5 d at any physics step, no contact, no UAV separation loss."""
+    assert summary["safety_ugv_min_distance_m"] >= 0.5 * d_m, summary["safety_ugv_min_t_s"]
+    assert summary["min_ugv_pair_distance_all_m"] >= 0.5 * d_m
+    assert summary["safety_ugv_violations"] == 0 and summary["safety_ugv_violation_s"] == 0.0
+    assert summary["safety_ugv_contacts"] == 0
+    assert summary["safety_uav_losses"] == 0
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +42,9 @@ def paper_run():
 def test_paper_scenario_converges_and_stays_converged_through_the_turn(paper_run) -> None:
     sc, run = paper_run
     s = run.summary
-    assert set(s) == set(FLOCKING_SUMMARY_KEYS)
+    assert set(s) == {*FLOCKING_SUMMARY_KEYS, *SAFETY_SUMMARY_KEYS}
+    assert s["safety_samples"] == round(130.0 * sc.sim.physics_hz) + 1  # every physics step
+    assert_safe_whole_run(s, sc.flocking.d_m)
     assert s["convergence_time_s"] is not None and s["convergence_time_s"] <= 15.0
     t = np.array(run.series["t_s"])
     conv = np.array(run.series["converged"])
@@ -80,9 +94,22 @@ def test_paper_scenario_median_convergence_within_15_s() -> None:
     sc = load_scenario("heterogeneous", UGV_ONLY)
     times = []
     for seed in range(7):
-        t = run_direct_flocking(sc, seed=seed, duration_s=40.0).summary["convergence_time_s"]
+        s = run_direct_flocking(sc, seed=seed, duration_s=40.0).summary
+        assert_safe_whole_run(s, sc.flocking.d_m)
+        t = s["convergence_time_s"]
         times.append(math.inf if t is None else t)
     assert np.median(times) <= 15.0, times
+
+
+def test_the_tight_spawn_is_what_the_monitor_flags() -> None:
+    """tight_spawn.toml starts pairs the rovers cannot keep apart: the whole-run keys show
+    it while the steady-state ones do not (the reason both are reported)."""
+    sc = load_scenario("tight_spawn", UGV_ONLY)
+    worst = min(
+        run_direct_flocking(sc, seed=seed, duration_s=20.0).summary["safety_ugv_min_distance_m"]
+        for seed in range(4)
+    )
+    assert worst < 0.5 * sc.flocking.d_m
 
 
 def test_hundred_ugvs_converge_within_30_s_without_close_pairs() -> None:
@@ -96,6 +123,7 @@ def test_hundred_ugvs_converge_within_30_s_without_close_pairs() -> None:
     t = np.array(run.series["t_s"])
     dmin = np.array(run.series["min_ugv_pair_distance_m"])
     assert dmin[t >= ct].min() >= 0.5 * sc.flocking.d_m
+    assert_safe_whole_run(run.summary, sc.flocking.d_m)
 
 
 def test_delay_compensation_keeps_the_flock_converged() -> None:

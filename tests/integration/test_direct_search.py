@@ -11,6 +11,7 @@ from gcs.config import load_scenario
 from gcs.config.randomize import randomized_search_scenario
 from gcs.engines.direct_search import run_direct_search
 from gcs.engines.results import SEARCH_SUMMARY_KEYS, read_results
+from gcs.swarm.safety import SAFETY_UAV_KEYS
 
 # 4 UAVs x 2 km swath x 0.1 km/s; plus the 4 initial footprints (pi km^2 each) and a
 # discretization allowance: a cell counts when its centre is under the footprint, so the
@@ -31,7 +32,7 @@ def test_paper_scenario_two_hours_finds_all_targets_safely(tmp_path) -> None:  #
     sc = load_scenario("search")
     run = run_direct_search(sc, flight="3dof")
     s = run.summary
-    assert set(s) == set(SEARCH_SUMMARY_KEYS)
+    assert set(s) == {*SEARCH_SUMMARY_KEYS, "safety_samples", "safety_span_s", *SAFETY_UAV_KEYS}
     assert s["targets_found"] == 5
     assert all(v is not None for v in s["target_first_detection_s"].values())
     assert s["threat_violations"] == 0

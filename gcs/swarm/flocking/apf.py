@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gcs.config.flocking import FlockingConfig
-from gcs.swarm.flocking.cost import candidate_pairs
+from gcs.swarm.flocking.pairs import candidate_pairs
 from gcs.swarm.flocking.potentials import PotentialParams, barrier_derivative, sigma_1_vec
 from gcs.swarm.flocking.rhc import LeaderPrediction, PlanResult
 from gcs.swarm.flocking.ugv_prediction import clip_norm, step_double_integrator

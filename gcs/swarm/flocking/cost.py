@@ -2,7 +2,9 @@
 
 J integrates F = potential + consensus + follow over the horizon with the double integrator,
 plus soft bounds (6.6) and a barrier. Vectorized over a batch of plans (PSO particles) and
-agents; pairwise terms run over a pruned candidate-pair list so the cost is near-linear in N.
+agents; pairwise terms run over a pruned candidate-pair list (pairs.py) so the cost is
+near-linear in N. This numpy implementation is the reference; `kernels.py` compiles the same
+arithmetic and the tests hold the two to each other.
 
 Errata (DESIGN.md section 6):
 - 6.17 is the control *vector*, not a cost; the potential cost is V = 1/2 sum_i sum_j psi_alpha
@@ -16,6 +18,10 @@ Errata (DESIGN.md section 6):
 - 6.6's bounds become penalties: speed above speed_max, acceleration norm above accel_max
   (the box bounds per component are enforced by the optimizers).
 - psi_alpha is bounded at contact: a barrier (safety/r - 1)^2 below the safety distance.
+  Sampled once per period a pair could pass through another between two samples, so by
+  default (`continuous_barrier`) the barrier acts on each pair's exact closest approach
+  within each plan block (gcs/swarm/closest_approach.py), weighted by the block length; off,
+  it acts on the samples as the other terms do.
 """
 
 from __future__ import annotations
@@ -24,16 +30,16 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from gcs.config.flocking import FlockingConfig
+from gcs.swarm.closest_approach import closest_approach
+from gcs.swarm.flocking import kernels
+from gcs.swarm.flocking.pairs import PairIncidence
 from gcs.swarm.flocking.potentials import PotentialParams, barrier, barrier_derivative
 from gcs.swarm.flocking.ugv_prediction import HorizonModel
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-
-_KDTREE_MIN_AGENTS = 48
 
 
 @dataclass(frozen=True)
@@ -52,6 +58,7 @@ class CostWeights:
     accel_penalty_weight: float
     barrier_weight: float
     safety_distance_m: float
+    continuous_barrier: bool
     accel_max_m_s2: float
     speed_max_m_s: float
 
@@ -73,6 +80,7 @@ class CostWeights:
             accel_penalty_weight=cfg.accel_penalty_weight,
             barrier_weight=cfg.barrier_weight,
             safety_distance_m=cfg.safety_distance_m,
+            continuous_barrier=cfg.continuous_barrier,
             accel_max_m_s2=accel_max_m_s2,
             speed_max_m_s=speed_max_m_s,
         )
@@ -87,35 +95,35 @@ def smooth_norm(e: Array, scale: float | None) -> tuple[Array, Array]:
     return scale * (root - scale), (scale / root)[..., None] * e
 
 
-def candidate_pairs(
-    pos_ne_m: Array, vel_ne_m_s: Array, range_m: float, margin_m: float, horizon_s: float
-) -> IntArray:
-    """Pairs (E, 2), i < j, that may interact within the horizon.
+KERNELS = ("numba", "numpy")
 
-    A pair is kept if it is within range + margin now, halfway or at the end of the horizon
-    when both move at constant velocity; pairs that close in faster are picked up by the next
-    plan one period later. KD-tree above a few dozen agents, so the list is O(N).
-    """
-    n = len(pos_ne_m)
-    if n < 2:
-        return np.zeros((0, 2), dtype=np.int64)
-    radius = range_m + margin_m
-    if n < _KDTREE_MIN_AGENTS:
-        i, j = np.triu_indices(n, k=1)
-        best = np.full(len(i), np.inf)
-        for t in (0.0, 0.5 * horizon_s, horizon_s):
-            p = pos_ne_m + vel_ne_m_s * t
-            d = p[i] - p[j]
-            best = np.minimum(best, np.sum(d * d, axis=-1))
-        keep = best <= radius * radius
-        return np.stack([i[keep], j[keep]], axis=-1).astype(np.int64)
-    found: set[tuple[int, int]] = set()
-    for t in (0.0, 0.5 * horizon_s, horizon_s):
-        tree = cKDTree(pos_ne_m + vel_ne_m_s * t)
-        found |= tree.query_pairs(radius)
-    if not found:
-        return np.zeros((0, 2), dtype=np.int64)
-    return np.array(sorted(found), dtype=np.int64)
+
+def _kernel_params(potential: PotentialParams, w: CostWeights, dt_s: float) -> Array:
+    """The scalars of the cost in the order kernels.evaluate reads them."""
+    k = kernels
+    prm = np.zeros(k.N_PARAMS)
+
+    def scale(v: float | None) -> float:
+        return k.NONE if v is None else float(v)
+
+    prm[k.C1], prm[k.C2], prm[k.CONS_W] = w.c1, w.c2, w.consensus_weight
+    prm[k.CONS_SCALE] = scale(w.consensus_scale_m_s)
+    prm[k.FPOS_SCALE] = scale(w.follow_position_scale_m)
+    prm[k.FVEL_SCALE] = scale(w.follow_velocity_scale_m_s)
+    prm[k.CENT_W], prm[k.EFFORT_W] = w.follow_centroid_weight, w.effort_weight
+    prm[k.SPEED_W], prm[k.ACCEL_W] = w.speed_penalty_weight, w.accel_penalty_weight
+    prm[k.BARRIER_W], prm[k.SAFETY] = w.barrier_weight, w.safety_distance_m
+    prm[k.CONTINUOUS] = 1.0 if w.continuous_barrier else 0.0
+    prm[k.ACCEL_MAX], prm[k.SPEED_MAX], prm[k.DT] = w.accel_max_m_s2, w.speed_max_m_s, dt_s
+    prm[k.EPS], prm[k.POT_A], prm[k.POT_B] = potential.epsilon, potential.a, potential.b
+    prm[k.POT_C] = abs(potential.a - potential.b) / np.sqrt(4.0 * potential.a * potential.b)
+    prm[k.D_SIGMA], prm[k.R_SIGMA], prm[k.POT_H] = (
+        potential.d_sigma, potential.r_sigma, potential.h,
+    )  # fmt: skip
+    prm[k.G_AT_D] = potential.g_at_d
+    z0, step, intervals = potential.hermite_grid
+    prm[k.TABLE_Z0], prm[k.TABLE_STEP], prm[k.TABLE_N] = z0, step, intervals
+    return prm
 
 
 class HorizonCost:
@@ -136,7 +144,11 @@ class HorizonCost:
         leader_pos_ne_m: Array,
         leader_vel_ne_m_s: Array,
         pairs: IntArray | None = None,
+        kernel: str = "numba",
     ) -> None:
+        if kernel not in KERNELS:
+            raise ValueError(f"HorizonCost kernel must be one of {KERNELS}, got {kernel!r}")
+        self.kernel = kernel
         n = len(pos0_ne_m)
         s = len(model.t_s)
         if pos0_ne_m.shape != (n, 2) or vel0_ne_m_s.shape != (n, 2):
@@ -168,8 +180,21 @@ class HorizonCost:
             i, j = np.triu_indices(n, k=1)
             pairs = np.stack([i, j], axis=-1)
         self.pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-        self._incidence = _incidence(self.pairs, n)
+        self._incidence = PairIncidence(self.pairs, n)
+        pi, pj = self.pairs[:, 0], self.pairs[:, 1]
+        self._d0 = (pos0[pi] - pos0[pj], vel0[pi] - vel0[pj])  # pair states at t = 0
         self.evaluations = 0
+        if kernel == "numba":
+            self._fast = (
+                np.ascontiguousarray(self._free),
+                np.ascontiguousarray(self._gain),
+                np.ascontiguousarray(self._leader[:, 0, :]),
+                np.ascontiguousarray(ws, dtype=float),
+                np.ascontiguousarray(self.pairs),
+                np.ascontiguousarray(np.stack(self._d0)).reshape(2, -1, 2),
+                _kernel_params(potential, weights, model.dt_s),
+                potential.hermite_table,
+            )
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -210,6 +235,15 @@ class HorizonCost:
         return val, grad
 
     def _evaluate(self, acc: Array, grad: bool) -> tuple[Array, Array | None]:
+        if self.kernel == "numba":
+            self.evaluations += acc.shape[0]
+            spp = self.model.samples_per_step
+            total, g = kernels.evaluate(np.ascontiguousarray(acc), *self._fast, spp, grad)
+            return total, (g if grad else None)
+        return self._evaluate_numpy(acc, grad)
+
+    def _evaluate_numpy(self, acc: Array, grad: bool) -> tuple[Array, Array | None]:
+        """The reference implementation (the equations as array operations)."""
         self.evaluations += acc.shape[0]
         w = self.weights
         s = self.n_samples
@@ -257,13 +291,17 @@ class HorizonCost:
                     fac = 2.0 * w.speed_penalty_weight * self._ws * over / np.maximum(speed, 1e-12)
                     g_x[:, s:] += fac[..., None] * vel
 
+        g_pair_acc = None
         if len(self.pairs):
-            total += self._pair_terms(x, g_x)
+            pair_total, g_pair_acc = self._pair_terms(x, acc, g_x)
+            total += pair_total
 
         g_acc = None
         if grad:
             k, n = self.model.steps, self.n_agents
             g_acc = (self._gain.T @ g_x.reshape(p, 2 * s, n * 2)).reshape(p, k, n, 2)
+            if g_pair_acc is not None:
+                g_acc += g_pair_acc
 
         # Control effort and the acceleration-norm bound, per block of dt.
         dt = self.model.dt_s
@@ -282,8 +320,9 @@ class HorizonCost:
                     g_acc += fac[..., None] * acc
         return total, g_acc
 
-    def _pair_terms(self, x: Array, g_x: Array | None) -> Array:
-        """Potential (6.13), barrier and consensus (6.18); adds their gradient into g_x."""
+    def _pair_terms(self, x: Array, acc: Array, g_x: Array | None) -> tuple[Array, Array | None]:
+        """Potential (6.13), barrier and consensus (6.18); adds their gradient into g_x and
+        returns the part on the plan itself (the continuous barrier's) separately."""
         w = self.weights
         pot = self.potential
         s = self.n_samples
@@ -298,7 +337,8 @@ class HorizonCost:
         total = (ws * psi).sum(axis=(1, 2))
         grad = g_x is not None
         coef = ph / root if grad else None  # d(term)/d(d_pos) = coef * d_pos
-        if w.barrier_weight > 0.0 and w.safety_distance_m > 0.0:
+        barrier_on = w.barrier_weight > 0.0 and w.safety_distance_m > 0.0
+        if barrier_on and not w.continuous_barrier:
             close = sq < w.safety_distance_m**2
             if close.any():
                 dist = np.sqrt(sq)
@@ -316,42 +356,67 @@ class HorizonCost:
             if grad:
                 coef = coef + w.consensus_weight * q * dadj / root
                 g_dvel = wa[..., None] * dq
-        if not grad:
-            return total
-        g_d = np.empty_like(d)
-        g_d[:, :s] = (ws * coef)[..., None] * d_pos
-        if g_dvel is None:
-            g_d[:, s:] = 0.0
-        else:
-            g_d[:, s:] = g_dvel
-        g_x += self._incidence.scatter(g_d)
-        return total
+        g_d = None
+        if grad:
+            g_d = np.empty_like(d)
+            g_d[:, :s] = (ws * coef)[..., None] * d_pos
+            if g_dvel is None:
+                g_d[:, s:] = 0.0
+            else:
+                g_d[:, s:] = g_dvel
+        g_acc = None
+        if barrier_on and w.continuous_barrier:
+            b_total, g_acc = self._block_barrier(d, acc, g_d)
+            total += b_total
+        if g_x is not None and g_d is not None:
+            g_x += self._incidence.scatter(g_d)
+        return total, g_acc
 
+    def _block_barrier(self, d: Array, acc: Array, g_d: Array | None) -> tuple[Array, Array | None]:
+        """w_b dt barrier(closest approach) per pair and plan block; gradient into g_d (the
+        block-start states) and returned on the plan (the block's relative acceleration)."""
+        w = self.weights
+        model = self.model
+        s, spp, k = self.n_samples, model.samples_per_step, model.steps
+        dt, safety = model.dt_s, w.safety_distance_m
+        p, e = d.shape[0], len(self.pairs)
+        starts = np.arange(1, k) * spp - 1  # sample rows at the starts of blocks 1..K-1
+        r0 = np.empty((p, k, e, 2))
+        v0 = np.empty((p, k, e, 2))
+        r0[:, 0], v0[:, 0] = self._d0
+        r0[:, 1:], v0[:, 1:] = d[:, starts], d[:, s + starts]
+        a_rel = acc[:, :, self.pairs[:, 0]] - acc[:, :, self.pairs[:, 1]]
 
-class _incidence:  # noqa: N801 - a small private helper
-    """Pair gradients (P, R, E, 2) -> agent gradients (P, R, N, 2): +g at i, -g at j."""
+        def norm(u: Array) -> Array:
+            return np.sqrt(u[..., 0] ** 2 + u[..., 1] ** 2)
 
-    def __init__(self, pairs: IntArray, n: int) -> None:
-        e = len(pairs)
-        self.n = n
-        self.dense = n * e <= 40_000
-        if self.dense:
-            mat = np.zeros((n, e))
-            mat[pairs[:, 0], np.arange(e)] = 1.0
-            mat[pairs[:, 1], np.arange(e)] = -1.0
-            self.mat = mat
-        else:
-            from scipy.sparse import csr_matrix
-
-            rows = np.concatenate([pairs[:, 0], pairs[:, 1]])
-            cols = np.concatenate([np.arange(e), np.arange(e)])
-            vals = np.concatenate([np.ones(e), -np.ones(e)])
-            self.mat = csr_matrix((vals, (rows, cols)), shape=(n, e))
-
-    def scatter(self, g_pair: Array) -> Array:
-        p, r, e, _ = g_pair.shape
-        if self.dense:
-            return self.mat @ g_pair
-        flat = np.moveaxis(g_pair, 2, 0).reshape(e, -1)
-        out = self.mat @ flat
-        return np.moveaxis(out.reshape(self.n, p, r, 2), 0, 2)
+        # |r(t)| >= |r0| - |v0| t - |a| t^2 / 2: most pairs cannot reach the barrier at all.
+        near = norm(r0) - norm(v0) * dt - 0.5 * dt * dt * norm(a_rel) < safety
+        total = np.zeros(p)
+        if not near.any():
+            return total, None
+        idx = np.nonzero(near)
+        r, v, a = r0[idx], v0[idx], a_rel[idx]
+        msq, t = closest_approach(r, v, a, dt)
+        dist = np.sqrt(msq)
+        total += np.bincount(
+            idx[0], weights=w.barrier_weight * dt * barrier(dist, safety), minlength=p
+        )
+        if g_d is None:
+            return total, None
+        # d barrier / d msq, then the envelope theorem through the minimizer t*.
+        dbdm = (
+            w.barrier_weight
+            * dt
+            * barrier_derivative(dist, safety)
+            / (2.0 * np.maximum(dist, 1e-6))
+        )
+        pstar = r + v * t[:, None] + 0.5 * a * (t * t)[:, None]
+        g_r = (2.0 * dbdm)[:, None] * pstar
+        g_pos, g_vel, g_acc = np.zeros((3, p, k, e, 2))
+        g_pos[idx] = g_r
+        g_vel[idx] = g_r * t[:, None]
+        g_acc[idx] = 0.5 * g_r * (t * t)[:, None]
+        g_d[:, starts] += g_pos[:, 1:]
+        g_d[:, s + starts] += g_vel[:, 1:]
+        return total, self._incidence.scatter(g_acc)

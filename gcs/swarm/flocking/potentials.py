@@ -206,6 +206,25 @@ class PotentialParams:
             psi[band] = self._band_antiderivative(zb) - self._g_at_d
         return psi, ph, adj, dadj
 
+    @property
+    def hermite_table(self) -> Array:
+        """The band's cubic per interval (rows c0..c3 in t, one constant row past r_alpha)."""
+        return self._table_poly
+
+    @property
+    def hermite_grid(self) -> tuple[float, float, int]:
+        """(first z, interval width, intervals) of the band's table."""
+        return (
+            float(self._table_z[0]),
+            float(self._table_z[1] - self._table_z[0]),
+            _HERMITE_INTERVALS,
+        )
+
+    @property
+    def g_at_d(self) -> float:
+        """G(d_alpha): psi_alpha = G - G(d_alpha)."""
+        return self._g_at_d
+
     def _band_antiderivative(self, z: Array) -> Array:
         """G(z) for z > h r_alpha: the Hermite table (constant beyond r_alpha)."""
         z0 = self._table_z[0]

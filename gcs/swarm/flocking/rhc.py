@@ -21,7 +21,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gcs.config.flocking import FlockingConfig
-from gcs.swarm.flocking.cost import CostWeights, HorizonCost, candidate_pairs
+from gcs.swarm.flocking import kernels
+from gcs.swarm.flocking.cost import CostWeights, HorizonCost
+from gcs.swarm.flocking.pairs import candidate_pairs
 from gcs.swarm.flocking.potentials import PotentialParams
 from gcs.swarm.flocking.ugv_prediction import HorizonModel
 from gcs.swarm.optim.projected_lbfgs import minimize_box
@@ -64,6 +66,8 @@ class RhcPlanner:
         self.potential = PotentialParams.from_config(cfg)
         self.weights = CostWeights.from_config(cfg, accel_max_m_s2, speed_max_m_s)
         self.rng = np.random.default_rng(seed)
+        if cfg.cost_kernel == "numba":
+            kernels.warm_up()  # compile (or load the cache) now, not on mission time
 
     def build_cost(
         self, pos_ne_m: Array, vel_ne_m_s: Array, leader: LeaderPrediction
@@ -74,7 +78,15 @@ class RhcPlanner:
             pos_ne_m, vel_ne_m_s, self.cfg.range_m, self.cfg.pair_margin_m, self.cfg.horizon_s
         )
         return HorizonCost(
-            self.potential, self.weights, self.model, pos_ne_m, vel_ne_m_s, lp, lv, pairs
+            self.potential,
+            self.weights,
+            self.model,
+            pos_ne_m,
+            vel_ne_m_s,
+            lp,
+            lv,
+            pairs,
+            kernel=self.cfg.cost_kernel,
         )
 
     def plan(

@@ -10,6 +10,8 @@ a projected quasi-Newton method is enough:
   is not a descent direction);
 - step: backtracking on the projected path x(a) = clip(x + a d) with the Armijo condition;
 - stop: projected-gradient norm <= gtol, relative decrease <= ftol, or max_iter.
+The direction (projection, active set, two-loop recursion over the stored pairs) is one
+compiled call per iteration (`_direction`, numba); `_two_loop` is its numpy reference.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
@@ -59,25 +62,21 @@ def minimize_box(
     x = np.clip(np.asarray(x0, dtype=float).ravel(), lower, upper)
     f, g = fun(x)
     nfev = 1
-    s_hist: list[Array] = []
-    y_hist: list[Array] = []
+    s_hist = np.zeros((memory, x.size))
+    y_hist = np.zeros((memory, x.size))
+    stored = 0
     message = "max_iter"
     nit = 0
     for nit in range(1, max_iter + 1):
-        pg = _projected_gradient(x, g, lower, upper)
-        if np.max(np.abs(pg), initial=0.0) <= gtol:
+        d, pg_max, slope = _direction(x, g, lower, upper, s_hist, y_hist, stored)
+        if pg_max <= gtol:
             message = "gtol"
             nit -= 1
             break
-        free = pg != 0.0
-        d = _two_loop(np.where(free, g, 0.0), s_hist, y_hist)
-        d[~free] = 0.0
-        slope = float(g @ d)
         if slope >= 0.0:
-            d = -pg
+            d = -_projected_gradient(x, g, lower, upper)
             slope = float(g @ d)
-            s_hist.clear()
-            y_hist.clear()
+            stored = 0
         step = 1.0
         accepted = False
         for _ in range(max_backtracks):
@@ -94,11 +93,13 @@ def minimize_box(
         s = x_new - x
         y = g_new - g
         if float(s @ y) > 1e-12 * float(y @ y):
-            s_hist.append(s)
-            y_hist.append(y)
-            if len(s_hist) > memory:
-                s_hist.pop(0)
-                y_hist.pop(0)
+            if stored == memory:
+                s_hist[:-1] = s_hist[1:]
+                y_hist[:-1] = y_hist[1:]
+                stored -= 1
+            s_hist[stored] = s
+            y_hist[stored] = y
+            stored += 1
         decrease = f - f_new
         x, f, g = x_new, f_new, g_new
         if decrease <= ftol * max(abs(f), 1.0):
@@ -107,8 +108,47 @@ def minimize_box(
     return BoxResult(x=x, fun=float(f), nit=nit, nfev=nfev, message=message)
 
 
+@njit(cache=True)
+def _direction(
+    x: Array, g: Array, lower: Array, upper: Array, s_hist: Array, y_hist: Array, stored: int
+) -> tuple[Array, float, float]:
+    """(d, max |projected gradient|, g.d): the L-BFGS direction on the free variables
+    (those not on a bound the gradient pushes against), 0 on the others."""
+    dim = x.size
+    q = np.empty(dim)
+    free = np.empty(dim, dtype=np.bool_)
+    pg_max = 0.0
+    g_norm_sq = 0.0
+    for k in range(dim):
+        held = (x[k] <= lower[k] and g[k] > 0.0) or (x[k] >= upper[k] and g[k] < 0.0)
+        free[k] = not held and g[k] != 0.0
+        q[k] = g[k] if free[k] else 0.0
+        if free[k]:
+            pg_max = max(pg_max, abs(g[k]))
+            g_norm_sq += g[k] * g[k]
+    alphas = np.empty(stored)
+    rhos = np.empty(stored)
+    for m in range(stored - 1, -1, -1):
+        rhos[m] = 1.0 / np.dot(y_hist[m], s_hist[m])
+        alphas[m] = rhos[m] * np.dot(s_hist[m], q)
+        q -= alphas[m] * y_hist[m]
+    if stored:
+        last = stored - 1
+        q *= np.dot(s_hist[last], y_hist[last]) / np.dot(y_hist[last], y_hist[last])
+    else:
+        q *= 1.0 / max(np.sqrt(g_norm_sq), 1.0)
+    for m in range(stored):
+        b = rhos[m] * np.dot(y_hist[m], q)
+        q += (alphas[m] - b) * s_hist[m]
+    slope = 0.0
+    for k in range(dim):
+        q[k] = -q[k] if free[k] else 0.0
+        slope += g[k] * q[k]
+    return q, pg_max, slope
+
+
 def _two_loop(g: Array, s_hist: list[Array], y_hist: list[Array]) -> Array:
-    """-H g with the L-BFGS inverse-Hessian estimate from the stored pairs."""
+    """-H g with the L-BFGS inverse-Hessian estimate from the stored pairs (the reference)."""
     q = g.copy()
     alphas = []
     for s, y in zip(reversed(s_hist), reversed(y_hist), strict=True):

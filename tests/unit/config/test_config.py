@@ -97,3 +97,46 @@ def test_cli_exit_code_2_and_one_line(tmp_path: Path) -> None:
     lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1
     assert "uav.count" in lines[0] and "'six'" in lines[0] and str(bad) in lines[0]
+
+
+def test_safety_section_defaults_derive_and_validate() -> None:
+    s = load_scenario("heterogeneous")
+    assert s.ugv_safety_radius_m == pytest.approx(0.5 * s.flocking.d_m) == pytest.approx(7.5)
+    assert (s.safety.ugv_contact_m, s.safety.uav_horizontal_sep_m) == (1.0, 150.0)
+    assert s.safety.uav_vertical_sep_m == 100.0
+    derived = load_scenario("scale", ["flocking.d_m=20"])  # no [safety] table: 0.5 d
+    assert derived.ugv_safety_radius_m == pytest.approx(10.0)
+    assert load_scenario("search").ugv_safety_radius_m == pytest.approx(7.5)
+    for override, field in (
+        ("safety.ugv_radius_m=20", "<root>"),  # >= d: a healthy lattice would be a loss
+        ("safety.ugv_contact_m=9", "safety"),
+        ("safety.uav_vertical_sep_m=-1", "safety.uav_vertical_sep_m"),
+        ("safety.bogus=1", "safety.bogus"),
+    ):
+        with pytest.raises(ScenarioError) as err:
+            load_scenario("heterogeneous", [override])
+        assert err.value.field == field, override
+
+
+def test_ablation_rows_are_expressible_by_set() -> None:
+    for samples in (1, 2, 5):
+        assert load_scenario("heterogeneous", [f"flocking.samples_per_step={samples}"]).flocking
+    off = load_scenario(
+        "heterogeneous",
+        ["flocking.continuous_barrier=false", "flocking.follow_centroid_weight=0"],
+    )
+    assert off.flocking is not None and not off.flocking.continuous_barrier
+    assert off.flocking.follow_centroid_weight == 0.0
+    assert load_scenario("heterogeneous", ["flocking.barrier_weight=0"]).flocking
+
+
+def test_an_overfull_spawn_fails_at_once_naming_the_fields() -> None:
+    import time
+
+    t0 = time.perf_counter()
+    with pytest.raises(ScenarioError) as err:
+        load_scenario("heterogeneous", ["ugv.count=1000"])
+    assert time.perf_counter() - t0 < 1.0
+    assert "spawn.radius_m = 40.0" in str(err.value) and "holds at most" in str(err.value)
+    with pytest.raises(ScenarioError, match="braking_accel_m_s2"):
+        load_scenario("heterogeneous", ["ugv.spawn.braking_accel_m_s2=20"])

@@ -6,12 +6,16 @@ import numpy as np
 import pytest
 
 from gcs.config.flocking import FlockingConfig
-from gcs.swarm.flocking.cost import CostWeights, HorizonCost, candidate_pairs, smooth_norm
+from gcs.swarm.closest_approach import closest_approach
+from gcs.swarm.flocking.cost import CostWeights, HorizonCost, smooth_norm
+from gcs.swarm.flocking.pairs import candidate_pairs
 from gcs.swarm.flocking.potentials import PotentialParams
 from gcs.swarm.flocking.ugv_prediction import HorizonModel, step_double_integrator
 
 
-def _cost(cfg: FlockingConfig, pos, vel, pairs=None, samples: int = 2) -> HorizonCost:
+def _cost(
+    cfg: FlockingConfig, pos, vel, pairs=None, samples: int = 2, kernel: str = "numpy"
+) -> HorizonCost:
     model = HorizonModel.build(cfg.period_s, cfg.horizon_steps, samples)
     t = model.t_s[:, None]
     lp = np.array([20.0, 20.0]) + t * np.array([10.0, 5.0])
@@ -25,6 +29,7 @@ def _cost(cfg: FlockingConfig, pos, vel, pairs=None, samples: int = 2) -> Horizo
         lp,
         lv,
         pairs,
+        kernel=kernel,
     )
 
 
@@ -99,17 +104,27 @@ def test_pruned_pairs_change_the_cost_by_a_constant_only() -> None:
 
 
 def test_candidate_pairs_kdtree_equals_brute_force() -> None:
+    """Both paths keep exactly the pairs whose straight-line motion comes within range +
+    margin during the horizon (checked against every pair's exact closest approach), which
+    includes every pair within it at the three snapshots t = 0, T/2, T."""
     rng = np.random.default_rng(7)
     pos = rng.uniform(0.0, 200.0, (120, 2))
     vel = rng.normal(0.0, 3.0, (120, 2))
+    vel[5] = [40.0, 0.0]  # a fast one crosses others between snapshots
     fast = candidate_pairs(pos, vel, 18.0, 10.0, 3.0)  # KD-tree path (N >= 48)
-    slow = set()
+    i, j = np.triu_indices(len(pos), k=1)
+    msq, _ = closest_approach(pos[i] - pos[j], vel[i] - vel[j], np.zeros((len(i), 2)), 3.0)
+    exact = {(a, b) for a, b, m in zip(i.tolist(), j.tolist(), msq, strict=True) if m <= 28.0**2}
+    assert {tuple(p) for p in fast.tolist()} == exact
+    snapshots = set()
     for t in (0.0, 1.5, 3.0):
         p = pos + vel * t
         d = np.linalg.norm(p[:, None] - p[None], axis=-1)
-        i, j = np.nonzero(np.triu(d <= 28.0, k=1))
-        slow |= set(zip(i.tolist(), j.tolist(), strict=True))
-    assert {tuple(p) for p in fast.tolist()} == slow
+        a, b = np.nonzero(np.triu(d <= 28.0, k=1))
+        snapshots |= set(zip(a.tolist(), b.tolist(), strict=True))
+    assert snapshots < exact
+    small = candidate_pairs(pos[:30], vel[:30], 18.0, 10.0, 3.0)  # dense path
+    assert {tuple(p) for p in small.tolist()} == {(a, b) for a, b in exact if b < 30}
 
 
 def test_horizon_model_matches_stepping_and_pullback_is_the_adjoint() -> None:
@@ -177,3 +192,97 @@ def test_bad_shapes_are_named() -> None:
             np.zeros((3, 2)),
             np.zeros((3, 2)),
         )
+
+
+def _two_agents_crossing(cfg: FlockingConfig, samples: int) -> HorizonCost:
+    """Two agents 20 m apart closing at 40 m/s, 1 m off-line: they meet at t = 0.5 s, between
+    the samples of a 1 s period, and are 20 m apart again at t = 1 s."""
+    pos = np.array([[0.0, 0.0], [20.0, 1.0]])
+    vel = np.array([[20.0, 0.0], [-20.0, 0.0]])
+    return _cost(cfg, pos, vel, samples=samples)
+
+
+def test_continuous_barrier_sees_a_pass_between_samples() -> None:
+    only_barrier = {
+        "c1": 1e-9,
+        "c2": 1e-9,
+        "consensus_weight": 0.0,
+        "follow_centroid_weight": 0.0,
+        "effort_weight": 0.0,
+        "speed_penalty_weight": 0.0,
+        "accel_penalty_weight": 0.0,
+        "a": 1e-9,
+        "b": 1e-9,
+    }
+    sampled = _two_agents_crossing(FlockingConfig(**only_barrier, continuous_barrier=False), 1)
+    exact = _two_agents_crossing(FlockingConfig(**only_barrier), 1)
+    u = np.zeros(exact.shape)
+    cfg = FlockingConfig()
+    # the sampled barrier sees 20 m, 60 m, 100 m: nothing
+    assert sampled.value(u) == pytest.approx(0.0, abs=1e-5)
+    # the continuous one: closest approach 1 m at t = 0.5 s in block 0 (blocks 1, 2 diverge)
+    expected = cfg.barrier_weight * cfg.period_s * (cfg.safety_distance_m / 1.0 - 1.0) ** 2
+    assert exact.value(u) == pytest.approx(expected, rel=1e-6)
+
+
+@pytest.mark.parametrize("samples", [1, 2, 5])
+def test_continuous_barrier_gradient_matches_finite_differences(samples: int) -> None:
+    """Exact to ~1e-7 relative on a pass between samples, with accelerations in the plan."""
+    cfg = FlockingConfig()
+    rng = np.random.default_rng(10 + samples)
+    n = 6
+    pos = rng.uniform(0.0, 30.0, (n, 2))
+    vel = rng.normal(0.0, 3.0, (n, 2))
+    pos[0], pos[1] = [0.0, 0.0], [20.0, 2.5]
+    vel[0], vel[1] = [20.0, 0.0], [-20.0, 0.0]  # cross mid-block 0
+    pos[2], pos[3] = [50.0, 50.0], [58.0, 50.0]  # close enough to enter the barrier later
+    cost = _cost(cfg, pos, vel, samples=samples)
+    u = rng.normal(0.0, 3.0, cost.shape)
+    f, g = cost.value_and_grad(u)
+    fd = _fd_grad(cost, u, h=1e-5)
+    assert np.linalg.norm(g - fd) <= 1e-7 * np.linalg.norm(fd)
+    sampled = _cost(FlockingConfig(continuous_barrier=False), pos, vel, samples=samples)
+    assert f > sampled.value(u)  # the pass the samples miss costs something
+
+
+def test_barrier_weight_zero_removes_both_barriers() -> None:
+    pos = np.array([[0.0, 0.0], [20.0, 1.0]])
+    vel = np.array([[20.0, 0.0], [-20.0, 0.0]])
+    off = [
+        _cost(FlockingConfig(barrier_weight=0.0, continuous_barrier=c), pos, vel)
+        for c in (True, False)
+    ]
+    u = np.zeros(off[0].shape)
+    assert off[0].value(u) == pytest.approx(off[1].value(u))
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        {},
+        {"continuous_barrier": False},
+        {"follow_position_scale_m": None, "follow_centroid_weight": 0.0},
+        {"consensus_scale_m_s": 1.0, "follow_velocity_scale_m_s": 2.0, "consensus_weight": 0.5},
+    ],
+)
+@pytest.mark.parametrize("samples", [1, 2, 5])
+def test_compiled_kernel_equals_the_numpy_reference(overrides: dict, samples: int) -> None:
+    """The fast path (kernels.py) and the reference agree to rounding on random problems
+    with close pairs, passes between samples, the bump's fall and both bounds active."""
+    cfg = FlockingConfig(**overrides)
+    rng = np.random.default_rng(samples)
+    n = 14
+    pos = rng.uniform(0.0, 45.0, (n, 2))
+    vel = rng.normal(0.0, 8.0, (n, 2))
+    pos[1] = pos[2] + [3.0, 1.0]
+    pos[3] = pos[4] + [16.9, 0.5]
+    vel[0] = [45.0, 0.0]
+    pairs = candidate_pairs(pos, vel, cfg.range_m, cfg.pair_margin_m, cfg.horizon_s)
+    ref = _cost(cfg, pos, vel, pairs, samples=samples, kernel="numpy")
+    fast = _cost(cfg, pos, vel, pairs, samples=samples, kernel="numba")
+    u = rng.normal(0.0, 7.0, (5, *ref.shape))
+    f_ref, g_ref = ref.value_and_grad(u)
+    f_fast, g_fast = fast.value_and_grad(u)
+    np.testing.assert_allclose(f_fast, f_ref, rtol=1e-12)
+    np.testing.assert_allclose(g_fast, g_ref, rtol=1e-10, atol=1e-10 * np.abs(g_ref).max())
+    np.testing.assert_allclose(fast.value(u), f_ref, rtol=1e-12)
