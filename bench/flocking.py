@@ -175,6 +175,9 @@ def main() -> None:
     base = load_scenario(args.scenario)
     assert base.flocking is not None
     default = base.flocking.optimizer
+    from bench.flocking_speed import cpu_model
+
+    print(f"CPU: {cpu_model()}")
     print(
         f"default optimizer: {default}; {args.steps} control steps per N "
         f"(pso and pyswarms on every {max(1, args.steps // args.pso_steps)}th)\n"

@@ -180,7 +180,7 @@ class HorizonCost:
             i, j = np.triu_indices(n, k=1)
             pairs = np.stack([i, j], axis=-1)
         self.pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-        self._incidence = PairIncidence(self.pairs, n)
+        self._incidence_cache: PairIncidence | None = None
         pi, pj = self.pairs[:, 0], self.pairs[:, 1]
         self._d0 = (pos0[pi] - pos0[pj], vel0[pi] - vel0[pj])  # pair states at t = 0
         self.evaluations = 0
@@ -195,6 +195,13 @@ class HorizonCost:
                 _kernel_params(potential, weights, model.dt_s),
                 potential.hermite_table,
             )
+
+    @property
+    def _incidence(self) -> PairIncidence:
+        """Pair -> agent scatter of the numpy path (built on first use)."""
+        if self._incidence_cache is None:
+            self._incidence_cache = PairIncidence(self.pairs, self.n_agents)
+        return self._incidence_cache
 
     @property
     def shape(self) -> tuple[int, int, int]:

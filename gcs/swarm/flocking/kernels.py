@@ -207,6 +207,9 @@ def evaluate(
                         g_x[r, a, 1] += f * x[r, a, 1]
         # Pairs: potential, sampled barrier, consensus.
         eps = prm[EPS]
+        r_sigma = prm[R_SIGMA]
+        last = int(prm[TABLE_N])
+        psi_tail = table[last, 0] - prm[G_AT_D]
         for e in range(e_count):
             i, j = pairs[e, 0], pairs[e, 1]
             for r in range(s):
@@ -215,6 +218,9 @@ def evaluate(
                 sq = dp0 * dp0 + dp1 * dp1
                 root = math.sqrt(1.0 + eps * sq)
                 z = (root - 1.0) / eps
+                if z >= r_sigma and not (barrier_on and not continuous and sq < safety * safety):
+                    tot += ws[r] * psi_tail  # out of range: constant, no force, no consensus
+                    continue
                 psi, ph, adj, dadj = _profile(z, prm, table)
                 tot += ws[r] * psi
                 coef = ph / root
@@ -223,7 +229,7 @@ def evaluate(
                     b, db = _barrier(dist, safety)
                     tot += prm[BARRIER_W] * ws[r] * b
                     coef += prm[BARRIER_W] * db / max(dist, 1e-6)
-                if prm[CONS_W] > 0.0:
+                if prm[CONS_W] > 0.0 and (adj != 0.0 or dadj != 0.0):
                     dv0 = x[s + r, i, 0] - x[s + r, j, 0]
                     dv1 = x[s + r, i, 1] - x[s + r, j, 1]
                     q, dq0, dq1 = _smooth(dv0, dv1, prm[CONS_SCALE])

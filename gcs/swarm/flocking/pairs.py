@@ -13,6 +13,7 @@ Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 KDTREE_MIN_AGENTS = 48
+_MAX_SNAPSHOTS = 8
 
 
 def candidate_pairs(
@@ -23,9 +24,8 @@ def candidate_pairs(
 
     The closest approach of straight-line motion is exact (a pair crossing between two
     snapshots is kept); the margin covers what the plan's accelerations add, and the list is
-    rebuilt every period. Above a few dozen agents a KD-tree finds the superset within
-    range + margin + the largest relative displacement (twice the largest deviation from the
-    mean velocity, times the horizon), so the list stays O(N) in a cruising flock.
+    rebuilt every period. Above a few dozen agents KD-trees at a few instants of the horizon
+    find a superset (see below) before the exact test, so the list stays O(N).
     """
     n = len(pos_ne_m)
     if n < 2:
@@ -34,12 +34,21 @@ def candidate_pairs(
     if n < KDTREE_MIN_AGENTS:
         i, j = np.triu_indices(n, k=1)
     else:
+        # Split the horizon into m pieces; a pair within `radius` somewhere in a piece is
+        # within radius + (relative speed) x (half the piece) at its middle, and the relative
+        # speed is at most twice the largest deviation from the mean velocity.
         spread = float(np.max(np.linalg.norm(vel_ne_m_s - vel_ne_m_s.mean(axis=0), axis=-1)))
-        reach = radius + 2.0 * spread * horizon_s
-        found = cKDTree(pos_ne_m).query_pairs(reach, output_type="ndarray")
-        if len(found) == 0:
+        m = int(np.clip(np.ceil(2.0 * spread * horizon_s / radius), 1, _MAX_SNAPSHOTS))
+        piece = horizon_s / m
+        keys = []
+        for k in range(m):
+            tree = cKDTree(pos_ne_m + vel_ne_m_s * (k + 0.5) * piece)
+            found = tree.query_pairs(radius + spread * piece, output_type="ndarray")
+            keys.append(found[:, 0].astype(np.int64) * n + found[:, 1])
+        code = np.unique(np.concatenate(keys))
+        if len(code) == 0:
             return np.zeros((0, 2), dtype=np.int64)
-        i, j = found[:, 0].astype(np.int64), found[:, 1].astype(np.int64)
+        i, j = code // n, code % n
     d = pos_ne_m[i] - pos_ne_m[j]
     w = vel_ne_m_s[i] - vel_ne_m_s[j]
     ww = np.sum(w * w, axis=-1)
