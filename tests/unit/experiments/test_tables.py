@@ -139,10 +139,9 @@ def test_comparison_plot_is_a_png(plan: SweepPlan, tmp_path: Path) -> None:
 
 
 def test_a_failing_run_becomes_a_record_not_an_exception(plan: SweepPlan) -> None:
-    # 2 UGVs 6 m apart cannot fit in a 1 m disc: the engine raises, the worker records it.
-    bad = plan_sweep(
-        resolve_spec("heterogeneous", runs=1, overrides=["ugv.spawn.radius_m=1.0", "ugv.count=2"])
-    )
+    # a flocking mission without UGVs validates but cannot run: the engine raises, the worker
+    # records it (an impossible spawn no longer gets this far: the scenario model refuses it)
+    bad = plan_sweep(resolve_spec("heterogeneous", runs=1, overrides=["ugv.count=0"]))
     rec = execute_run(bad.tasks[0])
     assert not rec.ok and rec.metrics == {}
     with pytest.raises(ValueError) as raised:
