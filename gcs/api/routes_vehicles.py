@@ -17,11 +17,13 @@ from gcs.api.schemas import (
     CommandResponse,
     FleetCommandRequest,
     Health,
+    SafetyOut,
     VehicleList,
     VehicleOut,
 )
 from gcs.api.serialize import command_result_dict, vehicle_dict
 from gcs.domain.ids import VehicleId
+from gcs.domain.jsonable import jsonable
 from gcs.domain.state import LinkState
 from gcs.services.commander import CommandResult
 from gcs.services.operator import operator_command
@@ -59,6 +61,14 @@ async def health(ctx: Ctx) -> dict:
         "truth_available": rt.truth is not None,
         "viser_port": ctx.viser_port,
     }
+
+
+@router.get("/safety", response_model=SafetyOut, tags=["vehicles"])
+async def safety(ctx: Ctx) -> dict:
+    """How close vehicles are and have come, from telemetry: pairs inside a safety radius now
+    (UGVs; UAVs lose separation only horizontally AND vertically close) and the record."""
+    monitor = ctx.runtime.cc.safety
+    return {"alerts": monitor.alerts(), "summary": jsonable(monitor.summary())}
 
 
 @router.get("/vehicles", response_model=VehicleList, tags=["vehicles"])

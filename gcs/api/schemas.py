@@ -301,3 +301,24 @@ class ErrorOut(_Out):
     """An error: `detail` says what and, for 422, which field (FastAPI's shape)."""
 
     detail: str | list[dict[str, Any]]
+
+
+# -- safety ------------------------------------------------------------------------------------
+class SafetyAlert(_Out):
+    """A pair of vehicles inside a separation threshold now (from telemetry)."""
+
+    kind: Literal["ugv_radius", "ugv_contact", "uav_loss"]
+    vehicles: tuple[str, str]
+    distance_m: float
+    since_s: float = Field(description="control-center time the pair went inside")
+    text: str
+
+
+class SafetyOut(_Out):
+    """The live closest-approach monitor: thresholds, pairs inside now, the record since the
+    active mission started (or since the control center started)."""
+
+    alerts: list[SafetyAlert]
+    summary: dict[str, Any] = Field(
+        description="telemetry_safety_* keys (gcs/swarm/safety.py's record; null: not seen)"
+    )

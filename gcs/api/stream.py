@@ -192,6 +192,7 @@ class StreamHub:
                 self._mission_sig[m.id] = sig
                 self.publish(f"mission:{m.id}", mission_dict(m, self._layer_names[m.id]))
         self._publish_events()
+        self._publish_safety()
         if active is None or active.program is None:
             return
         program = active.program
@@ -211,6 +212,10 @@ class StreamHub:
             overlay = self._guarded(f"overlay {active.id}", program.overlay)
             if isinstance(overlay, dict):
                 self.publish(f"overlay:{active.id}", jsonable(overlay))
+
+    def _publish_safety(self) -> None:
+        """The pairs inside a safety threshold (publish() sends only changes: usually none)."""
+        self.publish("safety", {"alerts": self.runtime.cc.safety.alerts()})
 
     def _publish_events(self) -> None:
         events = self.runtime.cc.store.events

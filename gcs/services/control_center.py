@@ -27,6 +27,7 @@ from gcs.link.transport import Address, UdpTransport
 from gcs.services.commander import Commander
 from gcs.services.fleet_store import FleetEvent, FleetStore
 from gcs.services.ingest import Ingest
+from gcs.services.safety_monitor import LiveSafetyMonitor
 from gcs.services.setpoints import SetpointStreams
 from gcs.services.timesync import TimeSync
 
@@ -86,6 +87,7 @@ class ControlCenter:
         self.commander = Commander(self, self.ingest, self.clock)
         self.setpoints = SetpointStreams(self, self.clock)
         self.timesync = TimeSync(self.store, self.ingest, self, self.clock)
+        self.safety = LiveSafetyMonitor(self.store, self.clock, scenario)
         rate = telemetry_hz if telemetry_hz is not None else scenario.sim.telemetry_hz
         self.telemetry_requests = [
             TelemetryRequest(mav.MAVLINK_MSG_ID_LOCAL_POSITION_NED, rate),
@@ -110,6 +112,7 @@ class ControlCenter:
             self.transports.append(t)
         loop = asyncio.get_running_loop()
         self._tasks = [loop.create_task(self._liveness_loop(), name="gcs-liveness")]
+        self.safety.start()
         if not self.passive:
             self._tasks.append(loop.create_task(self._heartbeat_loop(), name="gcs-heartbeat"))
             self.setpoints.start()
@@ -127,6 +130,7 @@ class ControlCenter:
         """Cancel tasks and close sockets."""
         await self.setpoints.stop()
         await self.timesync.stop()
+        await self.safety.stop()
         for task in [*self._tasks, *self._bg]:
             task.cancel()
         for task in [*self._tasks, *self._bg]:

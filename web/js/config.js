@@ -18,6 +18,6 @@ export const BACKOFF_MAX_MS = 5000;
 // the same colours as style.css's legend swatches
 export const COLORS = {
   uav: "#2878ff", ugv: "#ff8c00", other: "#b0b0b0", lost: "#969696", leader: "#e600b4",
-  centre: "#ffffff", det: "#ff3b3b", truth: "#3ddc84",
+  centre: "#ffffff", det: "#ff3b3b", truth: "#3ddc84", alert: "#ff2d55",
   threat: { mountain: "140,100,60", no_fly: "220,40,40", bad_weather: "90,110,160" },
 };

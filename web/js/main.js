@@ -8,6 +8,7 @@ import { eventsPanel } from "./panels/events.js";
 import { footerPanel } from "./panels/footer.js";
 import { headerPanel } from "./panels/header.js";
 import { missionPanel } from "./panels/missions.js";
+import { safetyPanel } from "./panels/safety.js";
 import { showTokenForm, tokenPanel } from "./panels/token.js";
 import { vehiclePanel } from "./panels/vehicles.js";
 import { plotsPanel } from "./plots.js";
@@ -23,7 +24,8 @@ import { createSync } from "./sync.js";
 // the mission panel may switch the shown mission (clearing its view), so it runs before the
 // map and plots of the same frame.
 const VIEWS = [
-  footerPanel, eventsPanel, headerPanel, tokenPanel, missionPanel, mapPanel, plotsPanel, vehiclePanel,
+  footerPanel, eventsPanel, headerPanel, tokenPanel, safetyPanel, missionPanel, mapPanel, plotsPanel,
+  vehiclePanel,
 ];
 
 export function start() {

@@ -8,7 +8,7 @@ import { appendLatest, appendTrail, mergeTracks } from "./merge.js";
 import { updateItems } from "./stream.js";
 
 // the dirty keys views subscribe to (a view's `key`); markAllDirty marks every one
-export const VIEW_KEYS = ["header", "footer", "mission", "map", "plots", "table"];
+export const VIEW_KEYS = ["header", "footer", "mission", "map", "plots", "table", "safety"];
 
 export function createState(now) {
   return {
@@ -17,7 +17,7 @@ export function createState(now) {
     selectedId: null, userSelected: false, loadedId: null,
     metrics: new Map(), overlays: new Map(), streamOverlays: new Map(),
     layer: null, tracks: new Map(), tracksUntil: null, liveTrails: new Map(),
-    detections: [], truth: [], events: [], simTime: null,
+    detections: [], truth: [], events: [], simTime: null, safetyAlerts: [],
     view: null, manualView: null, xf: null,
     // toolbar choices (what to draw, which layer to fetch), mirrored from the controls
     ui: { layer: "probability", viewMode: "auto", tracks: true, planned: true, detections: true, truth: false },
@@ -91,8 +91,15 @@ export function applyMessage(state, msg, nowUnixMs) {
     else if (kind === "metrics") applyLatestMetrics(state, id, value);
     else if (kind === "overlay") state.streamOverlays.set(id, value);
     else if (kind === "events") state.events = value || [];
+    else if (kind === "safety") setSafetyAlerts(state, value);
   }
   markDirty(state, "map");
+}
+
+// the pairs of vehicles inside a separation threshold now (the live monitor's alerts)
+export function setSafetyAlerts(state, value) {
+  state.safetyAlerts = (value && value.alerts) || [];
+  markDirty(state, "safety", "map");
 }
 
 // a vehicle's newest state (null: forgotten); its position also feeds the live trail

@@ -206,6 +206,7 @@ class MissionProgramBase(ABC):
                 self.clock.recover(self._recovery, self.vehicles)
             else:
                 self.clock.start(self.vehicles)
+            self.cc.safety.reset()  # the mission's own separation record starts now
             await self._prepare()
             await self._engage()
             self.keeper = OffboardKeeper(self.cc, self.commanded, self._resumed)
@@ -328,4 +329,9 @@ class MissionProgramBase(ABC):
 
     @abstractmethod
     def results(self) -> tuple[dict[str, Any], dict[str, Any]]:
-        """(summary, series) for results.json, in the direct engine's layout."""
+        """(summary, series) for results.json, in the direct engine's layout; the summary
+        includes the telemetry-based separation record (`telemetry_safety_*`)."""
+
+    def safety_summary(self) -> dict[str, Any]:
+        """How close the program's vehicles came, as the control center saw it."""
+        return self.cc.safety.summary()

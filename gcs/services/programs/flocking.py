@@ -403,7 +403,7 @@ class FlockingProgram(MissionProgramBase):
         """(summary, series) in the direct engine's results.json layout."""
         series = self.recorder.series()
         series["tracks"] = self.tracks
-        return self.recorder.summary(), series
+        return {**self.recorder.summary(), **self.safety_summary()}, series
 
     def metrics(self) -> MetricsPayload:
         """Summary so far and series as [[t_s, value], ...] per metric."""

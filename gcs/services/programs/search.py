@@ -353,6 +353,7 @@ class SearchProgram(MissionProgramBase):
             "threat_violations": self.violations,
             "path_length_m": self.path_length_m,
             "decision_ms_median": float(np.median(dm)) if len(dm) else None,
+            **self.safety_summary(),
         }
         series: dict[str, Any] = {k: list(v) for k, v in self.samples.items()}
         series["tracks"] = self.tracks

@@ -7,6 +7,7 @@ import { detections } from "./detections.js";
 import { formation } from "./formation.js";
 import { heatmap } from "./heatmap.js";
 import { planned } from "./planned.js";
+import { safety } from "./safety.js";
 import { scalebar } from "./scalebar.js";
 import { threats } from "./threats.js";
 import { tracks } from "./tracks.js";
@@ -14,5 +15,5 @@ import { truth } from "./truth.js";
 import { vehicles } from "./vehicles.js";
 
 export const LAYERS = [
-  heatmap, area, threats, tracks, planned, detections, truth, formation, vehicles, scalebar,
+  heatmap, area, threats, tracks, planned, detections, truth, formation, vehicles, safety, scalebar,
 ];
