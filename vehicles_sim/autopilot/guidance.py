@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vehicles_sim.dynamics.uav import CHI, DOWN, EAST, NORTH, V, fast_clip, wrap_pi
+from gcs.domain.angles import wrap_pi
+from vehicles_sim.dynamics.uav import CHI, DOWN, EAST, NORTH, V, fast_clip
 from vehicles_sim.dynamics.ugv import clip_norm
 
 ALT_GAIN_1_S = 0.08  # vertical speed per metre of altitude error (slower than omega_gamma = 0.2)

@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vehicles_sim.dynamics.uav import CHI, GAMMA, UavParams, V, drag_n, fast_clip, wrap_pi
+from gcs.domain.angles import wrap_pi
+from vehicles_sim.dynamics.uav import CHI, GAMMA, UavParams, V, drag_n, fast_clip
 
 
 def ned_velocity_to_vector(v_ned_m_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from gcs.config.vehicles import G_M_S2, UavAirframe
+from gcs.domain.angles import wrap_pi
 
 V, GAMMA, CHI, NORTH, EAST, DOWN = range(6)
 _V_FLOOR_M_S = 1.0  # guards the 1/v terms; the autopilot keeps v >= v_min anyway
@@ -142,11 +143,6 @@ def uav_derivatives(
     out[:, EAST] = v * cos_g * np.sin(chi)
     out[:, DOWN] = -v * sin_g
     return out
-
-
-def wrap_pi(angle_rad: np.ndarray) -> np.ndarray:
-    """Wrap angles to [-pi, pi)."""
-    return (np.asarray(angle_rad) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def step_uav(
