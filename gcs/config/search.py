@@ -85,6 +85,8 @@ class SearchConfig(StrictModel):
     """DE-RHC search (6.41-6.49) and the baselines that run on the same world."""
 
     planner: Literal["de", "lawnmower", "greedy", "random"] = "de"
+    # how J is computed: the compiled kernel, or the numpy reference it is tested against
+    objective_backend: Literal["compiled", "numpy"] = "compiled"
     decision_period_s: float = Field(20.0, gt=0.0)
     horizon_points: int = Field(5, ge=1, le=20)
     track_step_s: float | None = Field(None, gt=0.0)

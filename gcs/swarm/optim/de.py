@@ -5,7 +5,8 @@ so the per-generation cost is a handful of numpy operations, not a Python loop o
 individuals. Strategies: rand/1/bin (the classic), best/1/bin and current-to-best/1/bin;
 optional dither draws F uniformly from [f - f_dither, f + f_dither] each generation. Trials
 outside the bounds are bounced back between the parent and the violated bound. Selection is
-greedy and elitist, so a warm-start individual in `init` is never lost.
+greedy and elitist, so a warm-start individual in `init` is never lost. The variant with
+selection per block of variables (the search planner's) is gcs/swarm/optim/de_blocks.py.
 """
 
 from __future__ import annotations
@@ -112,98 +113,6 @@ def minimize_de(
         f=float(fit[best]),
         population=pop,
         fitness=fit,
-        nfev=nfev,
-        history=history,
-    )
-
-
-def minimize_de_blocks(
-    objective: Callable[[Array], Array],
-    lower: ArrayLike,
-    upper: ArrayLike,
-    n_blocks: int,
-    rng: np.random.Generator,
-    population: int = 24,
-    generations: int = 30,
-    f: float = 0.6,
-    f_dither: float = 0.0,
-    cr: float = 0.9,
-    strategy: Strategy = "rand1bin",
-    init: ArrayLike | None = None,
-) -> DeResult:
-    """DE for an objective that is a sum of per-block terms, with selection per block.
-
-    objective maps (NP, D) to per-block costs (NP, n_blocks) whose row sum is the cost; the D
-    variables split into n_blocks equal consecutive blocks (one UAV's p turns each). Mutation
-    and crossover act on whole vectors as in minimize_de, but a trial's block replaces the
-    target's block whenever that block's cost is lower, so one population runs n_blocks
-    cooperating low-dimensional DEs in a single batched evaluation per generation. For a
-    separable objective this is exact; weak couplings (cross-UAV terms) are scored in the
-    context of the trial vector. Returns the best row by total cost of the final population,
-    re-evaluated, and the best per-block recombination if that is better.
-    """
-    lo = np.asarray(lower, dtype=float)
-    hi = np.asarray(upper, dtype=float)
-    dim = lo.size
-    if dim % n_blocks:
-        raise ValueError(f"n_blocks: {n_blocks} does not divide the {dim} variables")
-    if population < 4:
-        raise ValueError(f"population: need >= 4 individuals, got {population}")
-    width = dim // n_blocks
-    block_of = np.repeat(np.arange(n_blocks), width)
-    pop = lo + rng.random((population, dim)) * (hi - lo)
-    if init is not None:
-        seeds = np.atleast_2d(np.asarray(init, dtype=float))[:population]
-        if seeds.shape[1] != dim:
-            raise ValueError(f"init: expected {dim} columns, got {seeds.shape[1]}")
-        pop[: len(seeds)] = np.clip(seeds, lo, hi)
-    fit = np.asarray(objective(pop), dtype=float)
-    nfev = population
-    history = np.empty(generations)
-    rows = np.arange(population)
-    for g in range(generations):
-        best_blocks = np.argmin(fit, axis=0)  # per block
-        best = pop[best_blocks[block_of], np.arange(dim)]
-        fg = f if f_dither <= 0.0 else rng.uniform(f - f_dither, f + f_dither)
-        if strategy == "rand1bin":
-            r = _distinct_others(rng, population, 3)
-            mutant = pop[r[:, 0]] + fg * (pop[r[:, 1]] - pop[r[:, 2]])
-        elif strategy == "best1bin":
-            r = _distinct_others(rng, population, 2)
-            mutant = best + fg * (pop[r[:, 0]] - pop[r[:, 1]])
-        elif strategy == "current_to_best1bin":
-            r = _distinct_others(rng, population, 2)
-            mutant = pop + fg * (best - pop) + fg * (pop[r[:, 0]] - pop[r[:, 1]])
-        else:
-            raise ValueError(f"strategy: unknown {strategy!r}")
-        cross = rng.random((population, dim)) < cr
-        # at least one crossed gene per block, as bin crossover guarantees per vector
-        forced = rng.integers(0, width, (population, n_blocks)) + np.arange(n_blocks) * width
-        cross[rows[:, None], forced] = True
-        trial = np.where(cross, mutant, pop)
-        below = trial < lo
-        above = trial > hi
-        if np.any(below | above):
-            u = rng.random((population, dim))
-            trial = np.where(below, lo + u * (pop - lo), trial)
-            trial = np.where(above, hi - u * (hi - pop), trial)
-        f_trial = np.asarray(objective(trial), dtype=float)
-        nfev += population
-        better = f_trial <= fit
-        pop = np.where(better[:, block_of], trial, pop)
-        fit = np.where(better, f_trial, fit)
-        history[g] = fit.sum(axis=1).min()
-    best_blocks = np.argmin(fit, axis=0)
-    combo = pop[best_blocks[block_of], np.arange(dim)]
-    cand = np.stack([pop[int(np.argmin(fit.sum(axis=1)))], combo])
-    f_cand = np.asarray(objective(cand), dtype=float).sum(axis=1)
-    nfev += 2
-    k = int(np.argmin(f_cand))
-    return DeResult(
-        x=cand[k].copy(),
-        f=float(f_cand[k]),
-        population=pop,
-        fitness=fit.sum(axis=1),
         nfev=nfev,
         history=history,
     )

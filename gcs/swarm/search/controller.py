@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from gcs.config.search import SearchConfig
 from gcs.config.vehicles import G_M_S2, UavFleetConfig
 from gcs.config.world import AreaConfig, SensorConfig, ThreatZone
+from gcs.swarm.optim.de_blocks import warm_up as warm_up_de
 from gcs.swarm.search.baselines import GreedyPlanner, LawnmowerPlanner, RandomPlanner
 from gcs.swarm.search.de_rhc import DeRhcPlanner, PlanResult
 from gcs.swarm.search.geometry import ForbiddenRaster, SwathStencil, arc_track, escape_circles
@@ -30,8 +31,10 @@ from gcs.swarm.search.guidance import SearchGuidance
 from gcs.swarm.search.hormones import HormoneField
 from gcs.swarm.search.map import Detection, SearchMap
 from gcs.swarm.search.objective import ObjectiveWeights, SearchProblem
+from gcs.swarm.search.objective_compiled import warm_up as warm_up_objective
 from gcs.swarm.search.sweep import lane_strips
 from gcs.swarm.search.track_plan import TrackPlan
+from gcs.swarm.search.tracking import warm_up as warm_up_tracking
 from gcs.swarm.search.value import coverage_value
 
 Array = NDArray[np.float64]
@@ -141,6 +144,12 @@ class SearchController:
         self._last_decision_s: float | None = None
         self.decision_ms: list[float] = []
         self.rejected = 0
+        # compile (or load from numba's cache) the kernels now, not in the first decision
+        warm_up_tracking()
+        if search_cfg.planner == "de":
+            warm_up_de()
+        if search_cfg.objective_backend == "compiled":
+            warm_up_objective()
 
     # -- inputs ---------------------------------------------------------------------------
     def ingest(
@@ -235,6 +244,7 @@ class SearchController:
             weights=self.weights,
             ref_ne_m=refs,
             ref_weight=ref_w,
+            backend=cfg.objective_backend,
         )
         return problem, seeds
 

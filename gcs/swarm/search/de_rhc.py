@@ -12,20 +12,20 @@ population), each UAV falls back to the safest member of a small manoeuvre libra
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gcs.config.search import DeConfig
-from gcs.swarm.optim.de import minimize_de_blocks
+from gcs.swarm.optim.de_blocks import minimize_de_blocks
 from gcs.swarm.search.objective import (
     Evaluation,
     SearchProblem,
     UnionScratch,
-    candidate_tracks,
     evaluate,
     penalized_per_uav,
-    violations,
+    violations_and_points,
 )
 
 Array = NDArray[np.float64]
@@ -40,8 +40,8 @@ class PlanResult:
     nfev: int
 
 
-def manoeuvre_library(horizon: int) -> Array:
-    """(m, p) turn sequences: constant turns, and a turn followed by a different turn."""
+@lru_cache(maxsize=8)
+def _library(horizon: int) -> Array:
     levels = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
     seqs = []
     split = max(1, horizon // 2)
@@ -50,7 +50,17 @@ def manoeuvre_library(horizon: int) -> Array:
             seq = np.full(horizon, b)
             seq[:split] = a
             seqs.append(seq)
-    return np.unique(np.asarray(seqs), axis=0)
+    out = np.unique(np.asarray(seqs), axis=0)
+    out.setflags(write=False)
+    return out
+
+
+def manoeuvre_library(horizon: int) -> Array:
+    """(m, p) turn sequences: constant turns, and a turn followed by a different turn.
+
+    Built once per horizon (read-only: callers copy what they change).
+    """
+    return _library(horizon)
 
 
 def track_candidates(seed: Array, horizon: int) -> Array:
@@ -69,6 +79,7 @@ def repair(problem: SearchProblem, u: Array, clear: NDArray[np.bool_] | None = N
     """Per UAV, keep a feasible row of u; else the feasible candidate around it closest to it.
 
     clear: per UAV, whether its row is already known to be feasible (saves the batched check).
+    Feasibility is the objective's own violation count, so repair and the DE agree on it.
     """
     out = u.copy()
     # one batched check first: in the common case every row is already feasible
@@ -78,13 +89,13 @@ def repair(problem: SearchProblem, u: Array, clear: NDArray[np.bool_] | None = N
         if clear[i]:
             continue
         sub = single_uav(problem, i)
-        if violations(sub, candidate_tracks(sub, u[i][None, :]))[0] == 0:
+        cand = np.concatenate([u[i][None, :], track_candidates(u[i], problem.horizon)])
+        viol, pts = violations_and_points(sub, cand)
+        if viol[0] == 0:
             continue
-        cand = track_candidates(u[i], problem.horizon)
-        tr = candidate_tracks(sub, cand)
-        ref = candidate_tracks(sub, u[i][None, :]).points_ne_m[0, 0]
-        err = np.sum((tr.points_ne_m[:, 0] - ref[None]) ** 2, axis=(1, 2))
-        out[i] = cand[int(np.lexsort((err, violations(sub, tr)))[0])]
+        pts = pts[:, 0]
+        err = np.sum((pts[1:] - pts[0][None]) ** 2, axis=(1, 2))
+        out[i] = cand[1 + int(np.lexsort((err, viol[1:]))[0])]
     return out
 
 
@@ -106,12 +117,11 @@ def safe_fallback(problem: SearchProblem, u: Array) -> Array:
     out = u.copy()
     for i in range(problem.n_uav):
         sub = single_uav(problem, i)
-        v = violations(sub, candidate_tracks(sub, u[i][None, :]))[0]
-        if v == 0:
+        viol = evaluate(sub, np.concatenate([u[i][None, :], lib])).violations
+        if viol[0] == 0:
             continue
-        lv = violations(sub, candidate_tracks(sub, lib))
         dist = np.sum((lib - u[i]) ** 2, axis=1)
-        out[i] = lib[np.lexsort((dist, lv))[0]]
+        out[i] = lib[np.lexsort((dist, viol[1:]))[0]]
     return out
 
 
@@ -124,6 +134,8 @@ def single_uav(problem: SearchProblem, i: int) -> SearchProblem:
         speed_m_s=problem.speed_m_s[i : i + 1],
         step_m=problem.step_m[i : i + 1],
         terminal=problem.terminal[i : i + 1],
+        ref_ne_m=None if problem.ref_ne_m is None else problem.ref_ne_m[i : i + 1],
+        ref_weight=None if problem.ref_weight is None else problem.ref_weight[i : i + 1],
     )
 
 

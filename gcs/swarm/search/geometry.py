@@ -9,6 +9,7 @@ the minimum turning radius), so every candidate the optimizers can express is fl
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -272,6 +273,11 @@ class ForbiddenRaster:
             hit = zone.contains(sub) | (polygon_distance(sub, poly) <= grow)
             blocked[np.flatnonzero(near)[hit]] = True
         return cls(origin_ne_m=(n0, e0), res_m=res_m, blocked=blocked.reshape(rows, cols))
+
+    @cached_property
+    def padded_blocked(self) -> NDArray[np.bool_]:
+        """The raster with a blocked one-cell border (clamped lookups land on "forbidden")."""
+        return np.pad(self.blocked, 1, constant_values=True)
 
     def lookup(self, points_ne_m: ArrayLike) -> NDArray[np.bool_]:
         """True where a point is forbidden (any leading shape)."""

@@ -30,6 +30,7 @@ targets), and "none" neither: the chapter's plain RHC with the errata fixed, for
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -127,16 +128,16 @@ class SearchGuidance:
         """Reference points and seed along the route, or None when the route is finished."""
         assert u.route is not None and u.route_s is not None and u.route_cells is not None
         pos = np.array(pose[:2])
-        s = u.route.project(pos, u.cursor_m - step_m, u.cursor_m + 3.0 * step_m)
+        s = u.route.project1(pose[0], pose[1], u.cursor_m - step_m, u.cursor_m + 3.0 * step_m)
         s_next = next_undone(u.route_s, u.route_cells, done, s)
         if s_next is None:
             return None
-        goal = u.route.at(np.array([s_next]))
-        goal_pose = (float(goal[0][0, 0]), float(goal[0][0, 1]), float(goal[1][0]))
+        goal_pose = u.route.at1(s_next)
         ahead = s_next - s
         if rejoin or ahead > 2.0 * step_m:
             shortcut = dubins_path(pose, goal_pose, self.turn_radius_m).length_m
-            off_route = float(np.linalg.norm(u.route.at(np.array([s]))[0][0] - pos))
+            on_n, on_e, _ = u.route.at1(s)
+            off_route = math.hypot(on_n - pose[0], on_e - pose[1])
             if rejoin or off_route > step_m or shortcut + 2.0 * step_m < ahead:
                 self._set_route(u, join_route(pose, u.route.tail(s_next), self.turn_radius_m))
                 s = 0.0

@@ -23,6 +23,7 @@ from gcs.config.world import AreaConfig
 from gcs.domain.angles import wrap_pi
 from gcs.swarm.search.dubins import dubins_path
 from gcs.swarm.search.geometry import vertex_disc_stencil, vertex_index
+from gcs.swarm.search.tracking import rollout
 
 Array = NDArray[np.float64]
 
@@ -61,6 +62,16 @@ class Route:
             return float(np.clip(s_lo, 0.0, self.length_m))
         d2 = np.sum((self.points_ne_m[lo:hi] - pos_ne_m) ** 2, axis=1)
         return float(self.s_m[lo + int(np.argmin(d2))])
+
+    @cached_property
+    def arrays(self) -> tuple[Array, Array, Array, Array]:
+        """C-contiguous s, north, east, heading (the compiled rollout's view of the route)."""
+        return (
+            np.ascontiguousarray(self.s_m, dtype=float),
+            np.ascontiguousarray(self.points_ne_m[:, 0], dtype=float),
+            np.ascontiguousarray(self.points_ne_m[:, 1], dtype=float),
+            np.ascontiguousarray(self.headings_rad, dtype=float),
+        )
 
     @cached_property
     def _lists(self) -> tuple[list[float], list[float], list[float], list[float]]:
@@ -297,10 +308,10 @@ def next_undone(
     s_samples: Array, cells: Array, done_cells: NDArray[np.bool_], s_from: float
 ) -> float | None:
     """Arc length of the first route sample at or after s_from that still sees an undone cell."""
+    start = int(np.searchsorted(s_samples, s_from - 1e-9))  # samples ascend: first s >= s_from
     padded = np.concatenate([done_cells, [True]])
-    need = ~np.all(padded[cells], axis=1)
-    idx = np.flatnonzero(need & (s_samples >= s_from - 1e-9))
-    return float(s_samples[idx[0]]) if len(idx) else None
+    idx = np.flatnonzero(~np.all(padded[cells[start:]], axis=1))
+    return float(s_samples[start + idx[0]]) if len(idx) else None
 
 
 def tracking_seed(
@@ -326,36 +337,20 @@ def tracking_seed(
     distance to route points would reward snapping onto the lane at once, and a receding horizon
     that flies only the first step of such plans overshoots and weaves.
     """
-    refs = np.zeros((horizon, 2))
-    pn, pe = (float(v) for v in np.asarray(pos_ne_m, dtype=float)[:2])
-    psi = float(heading_rad)
-    s = s0
-    u = np.zeros(horizon)
-    h = step_m / substeps
     look = step_m if lookahead_m is None else lookahead_m
-    lim = dpsi_max / substeps
-    for n in range(horizon):
-        start_n, start_e, start_psi, turn = pn, pe, psi, 0.0
-        for _ in range(substeps):
-            s = route.project1(pn, pe, s - h, s + 2.0 * h)
-            cn, ce, _ = route.at1(s + look)
-            alpha = (math.atan2(ce - pe, cn - pn) - psi + math.pi) % (2.0 * math.pi) - math.pi
-            # pure pursuit: curvature 2 sin(alpha) / lookahead, flown for one substep
-            dpsi = min(max(2.0 * math.sin(alpha) * h / look, -lim), lim)
-            dn, de = _chord(psi, dpsi, h)
-            pn, pe = pn + dn, pe + de
-            psi += dpsi
-            turn += dpsi
-            s += h
-        u[n] = min(max(turn / dpsi_max, -1.0), 1.0)
-        dn, de = _chord(start_psi, float(u[n]) * dpsi_max, step_m)
-        pn, pe = start_n + dn, start_e + de
-        psi = start_psi + float(u[n]) * dpsi_max
-        refs[n] = (pn, pe)
-    return refs, u
-
-
-def _chord(psi: float, dpsi: float, length: float) -> tuple[float, float]:
-    half = 0.5 * dpsi
-    chord = length * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
-    return chord * math.cos(psi + half), chord * math.sin(psi + half)
+    sm, pn, pe, hd = route.arrays
+    return rollout(
+        sm,
+        pn,
+        pe,
+        hd,
+        float(s0),
+        float(pos_ne_m[0]),
+        float(pos_ne_m[1]),
+        float(heading_rad),
+        float(step_m),
+        int(horizon),
+        float(dpsi_max),
+        int(substeps),
+        float(look),
+    )
