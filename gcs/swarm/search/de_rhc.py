@@ -166,18 +166,18 @@ class DeRhcPlanner:
         """
         n, p = problem.n_uav, problem.horizon
         good: list[Array] = []
-        use_guide = guide is not None and guide.shape == (n, p)
-        use_prev = u_prev is not None and u_prev.shape == (n, p)
-        rows = ([guide] if use_guide else []) + ([shift_plan(u_prev)] if use_prev else [])
+        g_row = guide if guide is not None and guide.shape == (n, p) else None
+        w_row = shift_plan(u_prev) if u_prev is not None and u_prev.shape == (n, p) else None
+        rows = [r for r in (g_row, w_row) if r is not None]
         if rows:  # both seeds' feasibility in one batch
             ok = evaluate(problem, np.stack([r.reshape(-1) for r in rows]), self._scratch)
             clear = ok.violations_uav == 0
-        if use_guide:
-            good.append(repair(problem, guide, clear[0]))
-        if use_prev:
-            warm = repair(problem, rows[-1], clear[-1])
-            if good:
-                has = np.any(guide != 0.0, axis=1, keepdims=True)
+        if g_row is not None:
+            good.append(repair(problem, g_row, clear[0]))
+        if w_row is not None:
+            warm = repair(problem, w_row, clear[-1])
+            if g_row is not None:
+                has = np.any(g_row != 0.0, axis=1, keepdims=True)
                 good.append(np.where(has, good[0], warm))
             good.append(warm)
         seeds = [*good, np.zeros((n, p)), np.full((n, p), 1.0), np.full((n, p), -1.0)]
@@ -213,9 +213,9 @@ class DeRhcPlanner:
             nfev += len(trial)
             pick = u.copy()
             for i in range(n):
-                rows = f[i * len(good) : (i + 1) * len(good), i]
-                k = int(np.argmin(rows))
-                if rows[k] < f_now[i]:
+                f_rows = f[i * len(good) : (i + 1) * len(good), i]
+                k = int(np.argmin(f_rows))
+                if f_rows[k] < f_now[i]:
                     pick[i] = good[k][i]
             ev = ev_trial.row(len(trial) - 1)  # the DE plan u, scored in the same batch
             if not np.array_equal(pick, u):  # swaps were made: keep them if J rose in context

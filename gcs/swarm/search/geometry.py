@@ -131,8 +131,9 @@ class PaddedGrid:
         lead = v.shape[:-1]
         grid = v.reshape(*lead, self.area.cells_x, self.area.cells_y)
         widths = [(0, 0)] * len(lead) + [(self.pad, self.pad), (self.pad, self.pad)]
-        mode = "edge" if fill == "edge" else "constant"
-        return np.pad(grid, widths, mode=mode).reshape(*lead, -1)
+        if fill == "edge":
+            return np.pad(grid, widths, mode="edge").reshape(*lead, -1)
+        return np.pad(grid, widths, mode="constant").reshape(*lead, -1)
 
 
 @dataclass(frozen=True)

@@ -182,18 +182,21 @@ class SearchGuidance:
         return True
 
     # -- pursuit --------------------------------------------------------------------------
-    def _route_eta_s(self, point_ne_m: Array, speed_m_s: float) -> float:
-        """How soon some UAV's remaining route passes over a point (inf: never)."""
-        best = np.inf
+    def _route_etas_s(self, points_ne_m: Array, speed_m_s: float) -> Array:
+        """How soon some UAV's remaining route passes over each point (inf: never), (T,)."""
+        best = np.full(len(points_ne_m), np.inf)
         reach2 = (0.5 * self.diameter_m + self.area.cell_size_m) ** 2
         for u in self.uavs:
             if u.route_pts is None or u.route_s is None:
                 continue
             ahead = u.route_s >= u.cursor_m
-            d2 = np.sum((u.route_pts[ahead] - point_ne_m) ** 2, axis=1)
-            hit = np.flatnonzero(d2 <= reach2)
-            if len(hit):
-                best = min(best, (float(u.route_s[ahead][hit[0]]) - u.cursor_m) / speed_m_s)
+            if not ahead.any():
+                continue
+            d2 = np.sum((u.route_pts[ahead][:, None, :] - points_ne_m[None]) ** 2, axis=-1)
+            hit = d2 <= reach2
+            first = np.argmax(hit, axis=0)  # the first sample over each point, if any
+            eta = (u.route_s[ahead][first] - u.cursor_m) / speed_m_s
+            best = np.where(hit.any(axis=0), np.minimum(best, eta), best)
         return best
 
     def _assign(self, smap: SearchMap, pos: Array, dt_s: float, speed_m_s: float) -> None:
@@ -219,12 +222,17 @@ class SearchGuidance:
             r = self._pursuit_value(smap, k)
             value[:, c] = np.max(r[None, :] - beta * d, axis=1)
         chased = {u.target for u in self.uavs}
-        for c, k in enumerate(live):
-            tb = smap.targets[k]
-            if k in chased or tb.mass_in_area() <= 0.0:
-                continue
-            centroid = np.average(tb.pos_ne_m, axis=0, weights=tb.weight + 1e-300)
-            if self._route_eta_s(centroid, speed_m_s) <= cfg.pursue_eta_s:
+        cols = [c for c, k in enumerate(live) if k not in chased]
+        cols = [c for c in cols if smap.targets[live[c]].mass_in_area() > 0.0]
+        if cols:
+            centroids = np.stack(
+                [
+                    np.average(tb.pos_ne_m, axis=0, weights=tb.weight + 1e-300)
+                    for tb in (smap.targets[live[c]] for c in cols)
+                ]
+            )
+            reached = self._route_etas_s(centroids, speed_m_s) <= cfg.pursue_eta_s
+            for c in np.asarray(cols)[reached]:
                 value[:, c] = -np.inf
         for i, u in enumerate(self.uavs):
             for c, k in enumerate(live):

@@ -118,7 +118,9 @@ class SearchMap:
         self.rejected_observations = 0
 
     # -- observations ---------------------------------------------------------------------
-    def validate(self, cells: ArrayLike, detected: ArrayLike) -> tuple[NDArray[np.int64], Array]:
+    def validate(
+        self, cells: ArrayLike, detected: ArrayLike
+    ) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
         """Check one observation's arrays; raise ValueError naming the bad field and value."""
         c = np.asarray(cells)
         d = np.asarray(detected)

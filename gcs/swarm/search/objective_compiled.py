@@ -150,12 +150,16 @@ def _kernel(
     scalars: Array,
     stamps: NDArray[np.int64],
     stamp0: int,
-) -> tuple[Array, Array, Array, NDArray[np.complex128]]:
+    parts: Array,
+    reward: Array,
+    pen: Array,
+    points: NDArray[np.complex128],
+) -> None:
     """Per candidate and UAV: own reward, JC1, JC2, C, terminal, tracking, violations, J.
 
-    Returns parts (B, 8, N): own share of the union reward, JC1, JC2, C, terminal, tracking,
-    violations, J; the union reward (B,); -J + penalty * violations (B, N); and the track
-    points (B, N, p) as north + i east.
+    Fills (outputs passed in, so nothing is boxed on return) parts (B, 8, N): own share of the
+    union reward, JC1, JC2, C, terminal, tracking, violations, J; the union reward (B,);
+    -J + penalty * violations (B, N); and the track points (B, N, p) as north + i east.
     """
     b_n = u.shape[0]
     n = pose.shape[0]
@@ -169,10 +173,6 @@ def _kernel(
         scalars[9],
         scalars[10],
     )
-    parts = np.zeros((b_n, 8, n))
-    reward = np.zeros(b_n)
-    pen = np.empty((b_n, n))
-    points = np.empty((b_n, n, p), dtype=np.complex128)  # track points, north + i east
     th = np.empty((n, p), dtype=np.complex128)  # unit headings at the track points
     inv_s = 1.0 / s
     n_circ = circ.shape[0]
@@ -180,6 +180,8 @@ def _kernel(
     for b in range(b_n):
         stamp = stamp0 + b
         tp = points[b]
+        for i in range(n):
+            parts[b, 2, i] = 0.0  # JC2 accumulates over pairs
         rew = 0.0
         for i in range(n):
             z0 = complex(pose[i, 0], pose[i, 1])
@@ -289,7 +291,6 @@ def _kernel(
                 + w_track * parts[b, 5, i]
             )
             pen[b, i] = -parts[b, 7, i] + VIOLATION_PENALTY * parts[b, 6, i]
-    return parts, reward, pen, points
 
 
 def _run(
@@ -302,8 +303,13 @@ def _run(
     table = scratch or UnionScratch()
     stamps = table.stamp_table(problem.area.n_cells)
     stamp0 = table.next_stamp
-    table.next_stamp += u.shape[0]
-    return _kernel(
+    b, n = u.shape[0], problem.n_uav
+    table.next_stamp += b
+    parts = np.empty((b, 8, n))
+    reward = np.empty(b)
+    pen = np.empty((b, n))
+    points = np.empty((b, n, problem.horizon), dtype=np.complex128)
+    _kernel(
         u,
         ctx.pose,
         ctx.flight_s,
@@ -322,7 +328,12 @@ def _run(
         ctx.scalars,
         stamps,
         stamp0,
+        parts,
+        reward,
+        pen,
+        points,
     )
+    return parts, reward, pen, points
 
 
 def penalized_uav_compiled(
@@ -356,20 +367,16 @@ def warm_up() -> None:
 
     Every real call has the same argument types, so later calls never compile.
     """
-    u = np.zeros((1, 1))
-    pose = np.array([[0.0, 0.0, 0.0, 100.0, 0.1]])
     cells = np.zeros(4)
-    full = np.zeros((1, 2), dtype=np.int64)
-    delta = np.zeros((9, 1, 2), dtype=np.int64)
     _kernel(
-        u,
-        pose,
+        np.zeros((1, 1)),
+        np.array([[0.0, 0.0, 0.0, 100.0, 0.1]]),
         np.ones(1),
         cells,
         cells,
         np.zeros((1, 4)),
-        full,
-        delta,
+        np.zeros((1, 2), dtype=np.int64),
+        np.zeros((9, 1, 2), dtype=np.int64),
         np.zeros(9, dtype=np.int64),
         np.zeros(4, dtype=bool),
         np.array([-1.0, -1.0, 1.0, 1.0, 1.0]),
@@ -380,6 +387,10 @@ def warm_up() -> None:
         np.array([2.0, 2.0, 0.01, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0]),
         np.zeros(4, dtype=np.int64),
         1,
+        np.empty((1, 8, 1)),
+        np.empty(1),
+        np.empty((1, 1)),
+        np.empty((1, 1, 1), dtype=np.complex128),
     )
 
 

@@ -11,7 +11,7 @@ Lanes are joined by Dubins turns at R_min in the cheaper of boustrophedon and sk
 from __future__ import annotations
 
 import math
-from bisect import bisect_left, bisect_right
+from bisect import bisect_left
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -23,7 +23,7 @@ from gcs.config.world import AreaConfig
 from gcs.domain.angles import wrap_pi
 from gcs.swarm.search.dubins import dubins_path
 from gcs.swarm.search.geometry import vertex_disc_stencil, vertex_index
-from gcs.swarm.search.tracking import rollout
+from gcs.swarm.search.tracking import project_route, rollout
 
 Array = NDArray[np.float64]
 
@@ -90,19 +90,9 @@ class Route:
         return pn[k] + t * (pn[k + 1] - pn[k]), pe[k] + t * (pe[k + 1] - pe[k]), hd[k] + t * dpsi
 
     def project1(self, n_m: float, e_m: float, s_lo: float, s_hi: float) -> float:
-        """project() for one position in plain floats."""
-        sm, pn, pe, _ = self._lists
-        lo = bisect_left(sm, max(0.0, s_lo))
-        hi = bisect_right(sm, min(sm[-1], s_hi))
-        if hi <= lo:
-            return min(max(s_lo, 0.0), sm[-1])
-        best, arg = math.inf, lo
-        for k in range(lo, hi):
-            dn, de = pn[k] - n_m, pe[k] - e_m
-            d2 = dn * dn + de * de
-            if d2 < best:
-                best, arg = d2, k
-        return sm[arg]
+        """project() for one position in plain floats (compiled: tracking_seed calls it too)."""
+        sm, pn, pe, _ = self.arrays
+        return float(project_route(sm, pn, pe, float(n_m), float(e_m), float(s_lo), float(s_hi)))
 
     def tail(self, s_from: float) -> Route:
         """The route from arc length s_from on."""
@@ -267,7 +257,7 @@ def strip_route(
         lane_of = np.argmin(np.abs(centers[:, 1][:, None] - lanes[None, :]), axis=1)
         inside = (centers[:, 1] >= strip[0]) & (centers[:, 1] < strip[1])
         m = np.where(inside, prior_mass, 0.0)
-        lane_mass = np.bincount(lane_of, weights=m, minlength=len(lanes))
+        lane_mass = np.bincount(lane_of, weights=m, minlength=len(lanes)).astype(float, copy=False)
         wn = np.bincount(lane_of, weights=m * centers[:, 0], minlength=len(lanes))
         lane_north = np.where(lane_mass > 0, wn / np.where(lane_mass > 0, lane_mass, 1), 0.0)
     return lawnmower_route(
@@ -310,8 +300,15 @@ def next_undone(
     """Arc length of the first route sample at or after s_from that still sees an undone cell."""
     start = int(np.searchsorted(s_samples, s_from - 1e-9))  # samples ascend: first s >= s_from
     padded = np.concatenate([done_cells, [True]])
-    idx = np.flatnonzero(~np.all(padded[cells[start:]], axis=1))
-    return float(s_samples[start + idx[0]]) if len(idx) else None
+    # the next undone sample is usually just ahead: scan in growing chunks
+    chunk = 16
+    while start < len(s_samples):
+        idx = np.flatnonzero(~np.all(padded[cells[start : start + chunk]], axis=1))
+        if len(idx):
+            return float(s_samples[start + idx[0]])
+        start += chunk
+        chunk *= 4
+    return None
 
 
 def tracking_seed(

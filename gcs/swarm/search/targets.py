@@ -119,6 +119,7 @@ class TargetBelief:
         n_sub = int(np.ceil(dt_total / _MAX_SUBSTEP_S))
         dt = dt_total / n_sub
         size = np.asarray(self._area.size_ned_m)
+        cells = self._cells  # of the current positions, kept in step with them
         for _ in range(n_sub):
             if self.blob.motion == "random_tour":
                 self.leg_left_s -= dt
@@ -128,25 +129,28 @@ class TargetBelief:
                     self.heading_rad[ended] = self._rng.uniform(0.0, 2.0 * np.pi, k)
                     self.leg_left_s[ended] = self._rng.exponential(self.blob.mean_leg_s, k)
             step = self.speed_m_s * dt
-            new = self.pos_ne_m + step[:, None] * np.stack(
-                [np.cos(self.heading_rad), np.sin(self.heading_rad)], -1
-            )
+            new = np.empty_like(self.pos_ne_m)
+            new[:, 0] = self.pos_ne_m[:, 0] + step * np.cos(self.heading_rad)
+            new[:, 1] = self.pos_ne_m[:, 1] + step * np.sin(self.heading_rad)
             # reflect at the area edge (the world's targets do the same)
             for axis in (0, 1):
                 low = new[:, axis] < 0.0
                 high = new[:, axis] >= size[axis]
-                new[low, axis] = -new[low, axis]
-                new[high, axis] = 2.0 * size[axis] - new[high, axis] - 1e-6
-                if np.any(low | high):
-                    flip = low | high
+                flip = low | high
+                if flip.any():
+                    new[low, axis] = -new[low, axis]
+                    new[high, axis] = 2.0 * size[axis] - new[high, axis] - 1e-6
                     vec = np.stack([np.cos(self.heading_rad), np.sin(self.heading_rad)], -1)
                     vec[flip, axis] *= -1.0
                     self.heading_rad = np.arctan2(vec[:, 1], vec[:, 0])
-            blocked = ~self._free(new)
+            new_cells = self._area.cell_of(new)
+            blocked = new_cells < 0
+            blocked[~blocked] = self._blocked[new_cells[~blocked]]
             new[blocked] = self.pos_ne_m[blocked]
             self.heading_rad[blocked] += np.pi
             self.pos_ne_m = new
-        self._cells = self._area.cell_of(self.pos_ne_m)
+            cells = np.where(blocked, cells, new_cells)
+        self._cells = cells
         self._box = self._bbox()
 
     # -- observation ----------------------------------------------------------------------
@@ -176,7 +180,8 @@ class TargetBelief:
         """Probability that the target is in each cell (flat)."""
         cells = self.cells()
         ok = cells >= 0
-        return np.bincount(cells[ok], weights=self.weight[ok], minlength=n_cells)
+        out = np.bincount(cells[ok], weights=self.weight[ok], minlength=n_cells)
+        return out.astype(float, copy=False)
 
     def prior_distance(self, pos_ne_m: Array, t_s: float) -> float:
         """How many prior spreads pos is from where the prior alone puts the target at t_s.

@@ -30,10 +30,10 @@ def _at(sm: Array, pn: Array, pe: Array, hd: Array, s: float) -> tuple[float, fl
 
 
 @njit(cache=True, nogil=True)
-def _project(
+def project_route(
     sm: Array, pn: Array, pe: Array, n_m: float, e_m: float, lo_s: float, hi_s: float
 ) -> float:
-    """Route.project1: arc length of the route sample nearest to (n, e) within [lo_s, hi_s]."""
+    """Arc length of the route sample nearest to (n, e) within [lo_s, hi_s] (Route.project1)."""
     last = len(sm) - 1
     lo = int(np.searchsorted(sm, max(0.0, lo_s)))
     hi = int(np.searchsorted(sm, min(sm[last], hi_s), side="right"))
@@ -81,7 +81,7 @@ def rollout(
     for n in range(horizon):
         start_n, start_e, start_psi, turn = pn_, pe_, psi, 0.0
         for _ in range(substeps):
-            s = _project(sm, pn, pe, pn_, pe_, s - h, s + 2.0 * h)
+            s = project_route(sm, pn, pe, pn_, pe_, s - h, s + 2.0 * h)
             cn, ce, _h = _at(sm, pn, pe, hd, s + look_m)
             alpha = (math.atan2(ce - pe_, cn - pn_) - psi + math.pi) % (2.0 * math.pi) - math.pi
             # pure pursuit: curvature 2 sin(alpha) / lookahead, flown for one substep

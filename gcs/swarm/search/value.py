@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import correlate
 
 from gcs.config.world import AreaConfig
 
@@ -29,10 +28,15 @@ def coverage_value(
 ) -> Array:
     """Per-cell coverage reward (in units of w_cov): 1 + w_edge * edge fraction if unobserved."""
     done = (observed | ~searchable).reshape(area.cells_x, area.cells_y).astype(float)
-    kernel = np.ones((3, 3))
-    kernel[1, 1] = 0.0
     # outside the map counts as "done": an edge of the area is an edge to sweep along
-    edge = correlate(done, kernel, mode="constant", cval=1.0) / 8.0
+    pad = np.pad(done, 1, constant_values=1.0)
+    cx, cy = area.cells_x, area.cells_y
+    count = np.zeros((cx, cy))
+    for di in range(3):
+        for dj in range(3):
+            if di != 1 or dj != 1:
+                count += pad[di : di + cx, dj : dj + cy]  # sums of 0/1: exact in any order
+    edge = count / 8.0
     todo = (~observed & searchable).reshape(area.cells_x, area.cells_y)
     return np.where(todo, 1.0 + w_edge * edge, 0.0).reshape(-1)
 
@@ -80,7 +84,8 @@ class BlockGrid:
 
     def block_sums(self, values: Array) -> Array:
         """Sum of a per-cell array within each block."""
-        return np.bincount(self.block_of_cell, weights=values, minlength=self.n_blocks)
+        out = np.bincount(self.block_of_cell, weights=values, minlength=self.n_blocks)
+        return out.astype(float, copy=False)
 
     def value_to_go(self, block_reward: Array, beta_per_m: float) -> Array:
         """V = max_b (R[b] - beta |x - b|) on block centres, upsampled to cells: (K, n_cells).

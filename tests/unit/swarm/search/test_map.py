@@ -218,3 +218,18 @@ def test_detection_far_outside_every_prior_stays_unassociated() -> None:
     det = m.detections()
     assert len(det) == 1 and det[0].prior_id is None
     assert not m.targets[0].resolved
+
+
+def test_predicted_particles_keep_their_cells_in_step() -> None:
+    # predict() carries the particles' cells through the motion instead of recomputing them
+    area = AreaConfig(cells_x=40, cells_y=40, cell_size_m=500.0)
+    blocked = np.zeros(area.n_cells, dtype=bool)
+    blocked[area.cell_of(np.array([[10250.0, 10250.0]]))] = True
+    blob = PriorBlob(
+        center_ne_m=(10000.0, 10000.0), sigma_m=3000.0, motion="random_tour", speed_m_s=8.0
+    )
+    tb = TargetBelief(blob, area, blocked, 500, np.random.default_rng(0))
+    for t in (20.0, 45.0, 200.0, 2000.0):
+        tb.predict(t)
+        assert np.array_equal(tb.cells(), area.cell_of(tb.pos_ne_m))
+        assert not blocked[tb.cells()[tb.cells() >= 0]].any()

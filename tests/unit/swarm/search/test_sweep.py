@@ -109,3 +109,45 @@ def test_scalar_route_lookups_match_the_vectorized_ones() -> None:
     for p, s in zip(points, arcs, strict=True):
         lo, hi = s - 700.0, s + 1400.0
         assert route.project1(float(p[0]), float(p[1]), lo, hi) == route.project(p, lo, hi)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_compiled_rollout_equals_the_interpreted_code(seed: int) -> None:
+    from gcs.swarm.search.tracking import rollout
+
+    rng = np.random.default_rng(seed)
+    route = strip_route(AREA, (0.0, 14000.0), (1000.0, 1000.0, 0.3), 2000.0, 2000.0)
+    sm, pn, pe, hd = route.arrays
+    for _ in range(10):
+        s0 = float(rng.uniform(0.0, route.length_m))
+        pos, _ = route.at(np.array([s0]))
+        n0, e0 = (pos[0] + rng.normal(0.0, 800.0, 2)).tolist()
+        args = (sm, pn, pe, hd, s0, n0, e0, float(rng.uniform(-3, 3)), 2000.0, 5, 1.0, 4, 2000.0)
+        fast, slow = rollout(*args), rollout.py_func(*args)
+        assert np.array_equal(fast[0], slow[0]) and np.array_equal(fast[1], slow[1])
+
+
+def test_route_etas_are_distance_along_the_route_over_speed() -> None:
+    from gcs.swarm.search.guidance import SearchGuidance
+    from gcs.swarm.search.sweep import Route, route_footprints
+
+    guid = SearchGuidance.__new__(SearchGuidance)
+    guid.area, guid.diameter_m = AREA, 2000.0
+    # one UAV on a straight northbound lane at east 5 km, 10 km along it
+    n = np.arange(0.0, 40001.0, 100.0)
+    route = Route(np.stack([n, np.full_like(n, 5000.0)], -1), np.zeros_like(n), n.copy())
+    from gcs.swarm.search.guidance import _Uav
+
+    u = _Uav()
+    u.route, u.cursor_m = route, 10000.0
+    u.route_s, u.route_cells = route_footprints(route, AREA, 1000.0)
+    u.route_pts = route.at(u.route_s)[0]
+    guid.uavs = [u]
+    # reach = footprint radius + one cell = 1500 m: a point at north 30 km, 1 km off the lane,
+    # is within reach from north 30 - 1.118 km on, so first at the 500 m sample at 29 km:
+    # 19 km ahead of the cursor at 100 m/s
+    pts = np.array([[30000.0, 6000.0], [30000.0, 9000.0], [5000.0, 5000.0]])
+    etas = guid._route_etas_s(pts, 100.0)
+    assert etas[0] == pytest.approx(190.0)
+    assert np.isinf(etas[1])  # never within reach
+    assert np.isinf(etas[2])  # behind the cursor
