@@ -23,21 +23,25 @@ Array = NDArray[np.float64]
 _BLOCK_CELLS = 8
 
 
+def _shift(di: int, dj: int) -> tuple[slice, slice]:
+    """The part of a grid that a shift by (di, dj) moves onto the grid."""
+    return slice(max(di, 0), min(di, 0) or None), slice(max(dj, 0), min(dj, 0) or None)
+
+
 def coverage_value(
     observed: NDArray[np.bool_], searchable: NDArray[np.bool_], area: AreaConfig, w_edge: float
 ) -> Array:
     """Per-cell coverage reward (in units of w_cov): 1 + w_edge * edge fraction if unobserved."""
-    done = (observed | ~searchable).reshape(area.cells_x, area.cells_y).astype(float)
-    # outside the map counts as "done": an edge of the area is an edge to sweep along
-    pad = np.pad(done, 1, constant_values=1.0)
-    cx, cy = area.cells_x, area.cells_y
-    count = np.zeros((cx, cy))
-    for di in range(3):
-        for dj in range(3):
-            if di != 1 or dj != 1:
-                count += pad[di : di + cx, dj : dj + cy]  # sums of 0/1: exact in any order
-    edge = count / 8.0
     todo = (~observed & searchable).reshape(area.cells_x, area.cells_y)
+    # neighbours not done, inside the map; outside counts as "done": an edge of the area is an
+    # edge to sweep along (counts of 0/1 values: exact in any order)
+    open_ = todo.astype(float)
+    n_open = np.zeros_like(open_)
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            if di or dj:
+                n_open[_shift(di, dj)] += open_[_shift(-di, -dj)]
+    edge = (8.0 - n_open) / 8.0
     return np.where(todo, 1.0 + w_edge * edge, 0.0).reshape(-1)
 
 
