@@ -40,15 +40,30 @@ from gcs.swarm.search.objective import SearchProblem, evaluate, penalized
 
 
 def cpu_model() -> str:
-    """The CPU model as lscpu names it (falls back to the platform's processor string)."""
+    """The CPU model as lscpu names it, with the family/model numbers (which tell apart
+    generations a bare "AMD EPYC" does not)."""
+    name = platform.processor() or "unknown"
     try:
         out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name"):
+                name = line.split(":", 1)[1].strip()
     except (OSError, subprocess.CalledProcessError):
-        return platform.processor() or "unknown"
-    for line in out.splitlines():
-        if line.startswith("Model name"):
-            return line.split(":", 1)[1].strip()
-    return "unknown"
+        pass
+    ids = {}
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                key, _, val = line.partition(":")
+                if key.strip() in ("cpu family", "model") and key.strip() not in ids:
+                    ids[key.strip()] = val.strip()
+                if len(ids) == 2:
+                    break
+    except OSError:
+        pass
+    if ids:
+        name += f" (family {ids.get('cpu family', '?')}, model {ids.get('model', '?')})"
+    return name
 
 
 class _Twin:
