@@ -105,7 +105,12 @@ def side_by_side(duration_s: float) -> list[tuple]:
     problems: list[tuple] = []
     orig_plan = de_rhc_mod.DeRhcPlanner.plan
 
-    def plan(self: DeRhcPlanner, problem: SearchProblem, u_prev=None, guide=None):  # type: ignore[no-untyped-def]
+    def plan(
+        self: DeRhcPlanner,
+        problem: SearchProblem,
+        u_prev: np.ndarray | None = None,
+        guide: np.ndarray | None = None,
+    ) -> Any:
         if problem.backend == "compiled":
             problems.append((problem, u_prev, guide))
         return orig_plan(self, problem, u_prev, guide)
@@ -160,7 +165,9 @@ def compare_plans(problems: list[tuple]) -> None:
         )
 
 
-def _seeds(problem: SearchProblem, u_prev, guide) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _seeds(
+    problem: SearchProblem, u_prev: np.ndarray | None, guide: np.ndarray | None
+) -> np.ndarray:
     n, p = problem.n_uav, problem.horizon
     rows = []
     if guide is not None:

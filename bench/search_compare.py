@@ -1,16 +1,18 @@
 """DE-RHC against the baselines on randomized search scenarios, with 95% intervals.
 
 For each prior (informative: every target has a prior blob it is drawn from; uniform: no prior
-information) and each of --runs seeds, one random world (gcs.config.randomize) is
-searched by every planner in the direct engine. Prints Markdown tables (mean and 95% t-interval
-per planner; paired differences DE-RHC minus each baseline on the same worlds) for the README.
+information) and each of --runs seeds (from --first-seed), one random world
+(gcs.config.randomize) is searched by every planner in the direct engine. Prints Markdown
+tables (mean and 95% t-interval per planner; paired differences of the first planner minus
+each other one on the same worlds).
 
-Planners: de (DE-RHC with our coverage completion), de-plain (the chapter's DE-RHC with the
-errata fixed but no completion term: the prototype's configuration), lawnmower, greedy, random.
+A planner is a name (de-guided, de-rhc, lawnmower, greedy, random; see gcs/config/search.py)
+optionally followed by options, `NAME:option=value,option=value`, e.g.
+`de-guided:optimizer=none` or `de-rhc:guidance=sweep,coverage_reward=true`.
 
-    python bench/search_compare.py [--runs 20] [--duration 4800] [--workers 2]
-        [--flight kinematic|3dof] [--planners de lawnmower greedy random de-plain] [--out FILE]
-        [--set search.KEY=VALUE ...]
+    python bench/search_compare.py [--runs 20] [--first-seed 0] [--duration 4800]
+        [--workers 2] [--flight kinematic|3dof] [--planners de-guided de-rhc lawnmower ...]
+        [--priors informative uniform] [--out FILE] [--set search.KEY=VALUE ...]
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from gcs.config import load_scenario
 from gcs.config.randomize import randomized_search_scenario
 from gcs.engines.direct_search import run_direct_search
 
-PLANNERS = ("de", "lawnmower", "greedy", "random", "de-plain")
+PLANNERS = ("de-guided", "de-rhc", "lawnmower", "greedy", "random")
 METRICS = (
     ("found_30", "targets found at 30 min"),
     ("found_60", "targets found at 60 min"),
@@ -44,19 +46,17 @@ METRICS = (
 )
 
 
-def _overrides(planner: str) -> dict[str, Any]:
-    if planner == "de-plain":
-        return {"planner": "de", "completion": "none"}
-    return {"planner": planner}
+def planner_sets(label: str) -> list[str]:
+    """`NAME[:opt=val,...]` -> the --set overrides that select it."""
+    name, _, opts = label.partition(":")
+    return [f"search.planner={name}"] + [f"search.{o}" for o in opts.split(",") if o]
 
 
 def one_run(job: tuple[str, int, str, float, str, tuple[str, ...]]) -> dict[str, Any]:
     """Run one planner on one randomized world; returns its metrics."""
     prior, seed, planner, duration, flight, sets = job
-    base = load_scenario("search", list(sets))
+    base = load_scenario("search", [*sets, *planner_sets(planner)])
     sc = randomized_search_scenario(base, prior, seed)  # type: ignore[arg-type]
-    assert sc.search is not None
-    sc = sc.model_copy(update={"search": sc.search.model_copy(update=_overrides(planner))})
     t0 = time.perf_counter()
     run = run_direct_search(sc, seed=seed, duration_s=duration, flight=flight)  # type: ignore[arg-type]
     s = run.series
@@ -120,17 +120,18 @@ def tables(rows: list[dict[str, Any]], planners: list[str]) -> str:
                 vals = np.array([r[key] for r in sub if r["planner"] == p])
                 cells.append(_fmt(*ci95(vals), len(vals)))
             out.append(f"| {label} | " + " | ".join(cells) + " |")
-        if "de" in planners and len(planners) > 1:
-            out.append(f"\nPaired differences, de minus baseline ({prior} prior):\n")
-            others = [p for p in planners if p != "de"]
-            out.append("| metric | " + " | ".join(f"de - {p}" for p in others) + " |")
+        if len(planners) > 1:
+            first = planners[0]
+            out.append(f"\nPaired differences, {first} minus each other planner ({prior} prior):\n")
+            others = planners[1:]
+            out.append("| metric | " + " | ".join(f"{first} - {p}" for p in others) + " |")
             out.append("|---" * (len(others) + 1) + "|")
             for key, label in METRICS[:6]:
                 cells = []
                 for p in others:
                     d = []
                     for sd in seeds:
-                        a = [r[key] for r in sub if r["planner"] == "de" and r["seed"] == sd]
+                        a = [r[key] for r in sub if r["planner"] == first and r["seed"] == sd]
                         b = [r[key] for r in sub if r["planner"] == p and r["seed"] == sd]
                         if a and b:
                             d.append(a[0] - b[0])
@@ -145,17 +146,20 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=4800.0)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--flight", choices=("kinematic", "3dof"), default="kinematic")
-    ap.add_argument("--planners", nargs="+", default=list(PLANNERS), choices=PLANNERS)
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--planners", nargs="+", default=list(PLANNERS))
     ap.add_argument("--priors", nargs="+", default=["informative", "uniform"])
     ap.add_argument("--out", type=Path, default=None, help="also write the rows as JSON here")
     ap.add_argument(
         "--set", action="append", default=[], help="scenario override, e.g. search.w1=2"
     )
     args = ap.parse_args()
+    for label in args.planners:  # fail now, not in a worker: a bad name or option
+        load_scenario("search", [*args.set, *planner_sets(label)])
     jobs = [
         (prior, seed, planner, args.duration, args.flight, tuple(args.set))
         for prior in args.priors
-        for seed in range(args.runs)
+        for seed in range(args.first_seed, args.first_seed + args.runs)
         for planner in args.planners
     ]
     t0 = time.perf_counter()

@@ -1,12 +1,19 @@
 """Section 6.3 mission parameters: extended search map, hormones, DE-based RHC, baselines.
 
 The chapter gives the structure (6.37-6.49) but few numbers; every default below that is ours
-says so. Weights are in the units of the objective (see gcs/swarm/search_objective.py): w1 and
-w2 multiply expected targets, w_cov multiplies never-observed cells.
+says so. Weights are in the units of the objective (see gcs/swarm/search/objective.py): w1 and
+w2 multiply target probabilities, w_cov multiplies never-observed cells.
+
+Planners are named presets of composable options (PlannerOptions): `de-rhc` is the chapter's
+method with the errata the README lists fixed and nothing else; `de-guided` adds our sweep
+guidance and coverage reward. Every addition beyond the chapter is one option of SearchConfig,
+settable on its own (`--set search.<option>=...`); an option left unset takes the planner's
+preset value.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Literal
 
 from pydantic import Field, model_validator
@@ -81,10 +88,65 @@ class HormoneConfig(StrictModel):
         return self
 
 
+PlannerName = Literal["de-guided", "de-rhc", "lawnmower", "greedy", "random"]
+DE_PLANNERS = ("de-guided", "de-rhc")
+
+
+@dataclass(frozen=True)
+class PlannerOptions:
+    """The resolved options of one planner (presets overridden by what the scenario sets).
+
+    guidance: what leads each UAV's horizon beyond its p steps (gcs/swarm/search/guidance.py):
+        "sweep" (strip sweeps, prior pursuit, value-to-go), "value" (value-to-go only) or
+        "none" (the chapter: J over the horizon alone).
+    optimizer: "de" (the chapter's DE-based RHC) or "none" (no DE: each UAV flies the best of
+        its guidance seed, its previous plan and a fixed manoeuvre library; needs guidance).
+    coverage_reward: whether never-observed cells earn w_cov (+ w_edge per observed neighbour)
+        in J; our addition, which at a small prior_p outweighs the chapter's p terms.
+    footprint: "union" (erratum 6.43/6.44: a cell counts once per candidate plan) or "per_uav"
+        (each UAV's own footprint union, summed over UAVs: overlapping UAVs count twice).
+    hormones: whether JC1 scores the digital-hormone layer (6.39, 6.40, 6.45).
+    prior_model: "particles" (a particle filter per described target, moving under 6.36) or
+        "bump" (each prior blob added to p once as a Gaussian bump that never moves).
+    target_reward: "p" (6.43: JT sums p) or "pd_p" (JT sums Pd * p, the chance a look detects
+        the target: bad weather makes a cell worth less).
+    """
+
+    guidance: Literal["sweep", "value", "none"]
+    optimizer: Literal["de", "none"]
+    coverage_reward: bool
+    footprint: Literal["union", "per_uav"]
+    hormones: bool
+    prior_model: Literal["particles", "bump"]
+    target_reward: Literal["p", "pd_p"]
+
+
+_GUIDED = PlannerOptions("sweep", "de", True, "union", True, "particles", "pd_p")
+PRESETS: dict[str, PlannerOptions] = {
+    # the chapter's method, errata fixed (README "Where the chapter is wrong or silent")
+    "de-rhc": PlannerOptions("none", "de", False, "union", True, "particles", "p"),
+    "de-guided": _GUIDED,
+    # the baselines score cells as de-guided does; guidance and optimizer do not apply
+    "lawnmower": _GUIDED,
+    "greedy": _GUIDED,
+    "random": _GUIDED,
+}
+_OPTION_NAMES = tuple(PlannerOptions.__dataclass_fields__)
+_DE_ONLY = ("guidance", "optimizer")
+
+
 class SearchConfig(StrictModel):
     """DE-RHC search (6.41-6.49) and the baselines that run on the same world."""
 
-    planner: Literal["de", "lawnmower", "greedy", "random"] = "de"
+    planner: PlannerName = "de-guided"
+    # composable options (see PlannerOptions); None: the planner's preset
+    guidance: Literal["sweep", "value", "none"] | None = None
+    optimizer: Literal["de", "none"] | None = None
+    coverage_reward: bool | None = None
+    footprint: Literal["union", "per_uav"] | None = None
+    hormones: bool | None = None
+    prior_model: Literal["particles", "bump"] | None = None
+    target_reward: Literal["p", "pd_p"] | None = None
     # how J is computed: the compiled kernel, or the numpy reference it is tested against
     objective_backend: Literal["compiled", "numpy"] = "compiled"
     decision_period_s: float = Field(20.0, gt=0.0)
@@ -94,8 +156,8 @@ class SearchConfig(StrictModel):
     altitude_m: float | None = Field(None, gt=0.0)
     altitude_layer_m: float = Field(50.0, ge=0.0)
     # objective weights (6.42) and our additions: coverage (w_cov, w_edge), value-to-go
-    # (w_term), sweep reference (w_track), turn cost; completion and pursue_* select and tune
-    # the guidance of gcs/swarm/search_guidance.py
+    # (w_term), sweep reference (w_track), turn cost; pursue_* tune the guidance
+
     w1: float = Field(1.0, ge=0.0)
     w2: float = Field(1.0, ge=0.0)
     w3: float = Field(0.02, ge=0.0)
@@ -104,7 +166,6 @@ class SearchConfig(StrictModel):
     w_edge: float = Field(0.5, ge=0.0)
     w_term: float = Field(1.0, ge=0.0)
     w_track: float = Field(0.5, ge=0.0)
-    completion: Literal["sweep", "value", "none"] = "sweep"
     pursue_range_m: float = Field(20000.0, gt=0.0)
     pursue_min_value: float = Field(0.05, ge=0.0)
     pursue_max_s: float = Field(1200.0, gt=0.0)
@@ -126,6 +187,40 @@ class SearchConfig(StrictModel):
     certainty_decay_s: float | None = Field(None, gt=0.0)
     de: DeConfig = DeConfig()
     hormone: HormoneConfig = HormoneConfig()
+
+    @model_validator(mode="after")
+    def _options(self) -> SearchConfig:
+        self.options()
+        return self
+
+    def options(self) -> PlannerOptions:
+        """The planner's preset with every option the scenario sets applied (validated).
+
+        A method, not a stored field, so a copy with another planner resolves afresh.
+        """
+        if self.planner not in DE_PLANNERS:
+            for name in _DE_ONLY:
+                if getattr(self, name) is not None:
+                    raise ValueError(
+                        f"search.{name}: {getattr(self, name)!r} applies to the DE planners "
+                        f"{DE_PLANNERS}, not to planner {self.planner!r}"
+                    )
+        preset = PRESETS[self.planner]
+        values = {n: getattr(self, n) for n in _OPTION_NAMES}
+        opts = PlannerOptions(
+            **{n: getattr(preset, n) if v is None else v for n, v in values.items()}
+        )
+        if opts.optimizer == "none" and opts.guidance == "none":
+            raise ValueError(
+                "search.optimizer: 'none' flies the guidance's plans, but search.guidance is "
+                "'none' (set search.guidance to 'sweep' or 'value', or search.optimizer to 'de')"
+            )
+        return opts
+
+    @property
+    def uses_de_planner(self) -> bool:
+        """Whether the planner is one of the DE-RHC family (guidance and DE or library)."""
+        return self.planner in DE_PLANNERS
 
     @property
     def step_s(self) -> float:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -166,6 +166,7 @@ def run_direct_search(
     extra = {
         "t_95_coverage_s": metrics.time_to_coverage(0.95),
         "planner": scfg.planner,
+        "planner_options": asdict(scfg.options()),
         "flight": flight,
         "decisions": len(ctrl.decision_ms),
         "detections_declared": len(ctrl.detections()),

@@ -1,7 +1,7 @@
 """Baseline search planners on the same map, constraints and UAV model as DE-RHC.
 
 - lawnmower: parallel north-south sweeps one footprint apart over one strip per UAV
-  (search_sweep: whole lanes, Dubins turns at R_min). The UAV follows its route with a small
+  (sweep.py: whole lanes, Dubins turns at R_min). The UAV follows its route with a small
   turn-limited tracker that never enters a forbidden zone: where a lane crosses one it flies
   around. The map is ignored. When a route is done it is flown again in reverse.
 - greedy: the chapter's "local optimal strategy": each UAV in turn takes the best single next

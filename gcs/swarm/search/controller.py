@@ -6,8 +6,8 @@ with the UAVs' current poses. It never sees ground truth: targets are known only
 observations and the scenario's prior information (threat zones, search.prior).
 
 Per decision: the map is aged to now, the hormone field dissipates, the cell values, hormone and
-value-to-go become a SearchProblem, and the configured planner (DE-RHC, lawnmower, greedy or
-random) turns it into one TrackPlan per UAV.
+value-to-go become a SearchProblem, and the configured planner (de-rhc, de-guided, lawnmower,
+greedy or random, with the options of search.options()) turns it into one TrackPlan per UAV.
 """
 
 from __future__ import annotations
@@ -90,6 +90,7 @@ class SearchController:
         seed: int,
     ) -> None:
         self.cfg = search_cfg
+        self.options = search_cfg.options()
         self.area = area
         self.threats = list(threats)
         self.sensor = sensor
@@ -129,6 +130,7 @@ class SearchController:
             r0=search_cfg.r0,
             turn_cost_s_per_rad=search_cfg.turn_cost_s_per_rad,
             footprint_diameter_m=sensor.footprint_diameter_m,
+            footprint_union=self.options.footprint == "union",
         )
         self._planner: DeRhcPlanner | GreedyPlanner | RandomPlanner | LawnmowerPlanner | None
         self._planner = None
@@ -146,7 +148,7 @@ class SearchController:
         self.rejected = 0
         # compile (or load from numba's cache) the kernels now, not in the first decision
         warm_up_tracking()
-        if search_cfg.planner == "de":
+        if search_cfg.uses_de_planner:
             warm_up_de()
         if search_cfg.objective_backend == "compiled":
             warm_up_objective()
@@ -192,8 +194,8 @@ class SearchController:
 
     def _make_planner(self) -> None:
         kind = self.cfg.planner
-        if kind == "de":
-            self._planner = DeRhcPlanner(self.cfg.de, self._plan_rng)
+        if self.cfg.uses_de_planner:
+            self._planner = DeRhcPlanner(self.cfg.de, self._plan_rng, self.options.optimizer)
         elif kind == "greedy":
             self._planner = GreedyPlanner()
         elif kind == "random":
@@ -207,17 +209,22 @@ class SearchController:
         self, now_s: float, pos: Array, heading: Array, speed: Array
     ) -> tuple[SearchProblem, Array | None]:
         """This decision's SearchProblem (and DE seeds from the guidance, if any)."""
-        cfg = self.cfg
+        cfg, opts = self.cfg, self.options
         m = self.map
         rho = m.unfound_probability()
-        target_part = cfg.w1 * m.p_detect * rho + cfg.w2 * (1.0 - m.chi) * rho
-        cov = cfg.w_cov * coverage_value(m.observed, self.searchable, self.area, cfg.w_edge)
+        # JT (6.43, w1: p, or Pd * p) and JF (6.44, w2), over cells with no found target
+        jt = cfg.w1 * m.p_detect * rho if opts.target_reward == "pd_p" else cfg.w1 * rho
+        target_part = jt + cfg.w2 * (1.0 - m.chi) * rho
+        if opts.coverage_reward:
+            cov = cfg.w_cov * coverage_value(m.observed, self.searchable, self.area, cfg.w_edge)
+        else:
+            cov = np.zeros(self.area.n_cells)
         n = len(pos)
         step_s = cfg.step_s
         step_m = speed * step_s
         terminal = np.zeros((n, self.area.n_cells))
         refs = ref_w = seeds = None
-        if cfg.planner == "de":
+        if cfg.uses_de_planner:
             assert self._guidance is not None
             g = self._guidance.update(now_s, m, pos, heading, step_m, cov)
             terminal, refs, ref_w, seeds = g.terminal, g.ref_ne_m, g.ref_weight, g.seeds
@@ -227,7 +234,7 @@ class SearchController:
         problem = SearchProblem(
             area=self.area,
             cell_value=target_part + cov,
-            hormone=self.hormone.flat().copy(),
+            hormone=self.hormone.flat().copy() if opts.hormones else np.zeros(self.area.n_cells),
             terminal=terminal,
             raster=self.raster,
             swath=self.swath,

@@ -1,18 +1,22 @@
 """DE-based receding-horizon search (6.41-6.49): every UAV's next p track points at once.
 
 Each decision is one DE run over the joint vector of every UAV's p heading changes (N * p
-variables in [-1, 1], see search_objective), maximizing J. The population is seeded with the
+variables in [-1, 1], see objective.py), maximizing J. The population is seeded with the
 previous plan shifted by one step (what the UAV would fly if nothing changed: feasible by the
 previous decision's terminal loiter circle, so recursive feasibility holds), straight ahead and
 both hard turns. DE's greedy selection is elitist, so the result is never worse than the shifted
 previous plan. If the best plan still violates a constraint (no feasible candidate in the
-population), each UAV falls back to the safest member of a small manoeuvre library.
+population), each UAV falls back to the safest member of a small manoeuvre library. The same
+planner serves de-rhc (no guidance: only the previous plan and the fixed seeds) and de-guided
+(the guidance's seed and terminal values); search.optimizer = "none" replaces the DE by the
+best of the seeds and the library.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import lru_cache
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -145,25 +149,22 @@ class DeRhcPlanner:
     The DE is minimize_de_blocks: one population of joint vectors, selection per UAV block
     (J is a sum of per-UAV terms plus weak pair terms), so N cooperating 5-variable DEs share
     each batched evaluation; in 20 variables a joint-selection DE needs many times the budget.
+    optimizer = "none" skips the DE (search.optimizer): each UAV takes the best, by J in the
+    context of the others, of its seed rows and the manoeuvre library.
     """
 
-    def __init__(self, cfg: DeConfig, rng: np.random.Generator) -> None:
+    def __init__(
+        self, cfg: DeConfig, rng: np.random.Generator, optimizer: Literal["de", "none"] = "de"
+    ) -> None:
         self.cfg = cfg
         self.rng = rng
+        self.optimizer = optimizer
         self._scratch = UnionScratch()
 
-    def plan(
-        self, problem: SearchProblem, u_prev: Array | None = None, guide: Array | None = None
-    ) -> PlanResult:
-        """One decision.
-
-        u_prev: the previous decision's (N, p) plan for these UAVs, if any. guide: an (N, p)
-        seed from the guidance (e.g. the turns that follow the sweep route). Both are made
-        feasible per UAV before seeding: the population is joint, and one UAV's infeasible
-        seed row would otherwise disqualify every other UAV's good row with it. After DE each
-        UAV's row is swapped for its seed rows where that raises J (J is nearly separable across
-        UAVs, so this coordinate-wise polish is cheap and never makes the plan worse).
-        """
+    def _seed_rows(
+        self, problem: SearchProblem, u_prev: Array | None, guide: Array | None
+    ) -> list[Array]:
+        """The guide and the shifted previous plan, each made feasible per UAV (if given)."""
         n, p = problem.n_uav, problem.horizon
         good: list[Array] = []
         g_row = guide if guide is not None and guide.shape == (n, p) else None
@@ -180,11 +181,77 @@ class DeRhcPlanner:
                 has = np.any(g_row != 0.0, axis=1, keepdims=True)
                 good.append(np.where(has, good[0], warm))
             good.append(warm)
+        return good
+
+    def _swap_rows(
+        self, problem: SearchProblem, u: Array, options: list[Array]
+    ) -> tuple[Array, Evaluation, int]:
+        """Per UAV, its row of u swapped for the best of the options' rows where that raises J.
+
+        One batch: each UAV's row swapped for each option's row, scored per UAV in the context
+        of the others, and u itself last; the swaps are kept together only if J rose.
+        """
+        n, m = problem.n_uav, len(options)
+        trial = np.repeat(u[None], n * m + 1, axis=0)
+        for i in range(n):
+            for k, g in enumerate(options):
+                trial[i * m + k, i] = g[i]
+        ev_trial = evaluate(problem, trial.reshape(len(trial), -1), self._scratch)
+        f = ev_trial.penalized_cost_uav()
+        f_now = f[-1]
+        nfev = len(trial)
+        pick = u.copy()
+        for i in range(n):
+            f_rows = f[i * m : (i + 1) * m, i]
+            k = int(np.argmin(f_rows))
+            if f_rows[k] < f_now[i]:
+                pick[i] = options[k][i]
+        ev = ev_trial.row(len(trial) - 1)  # u, scored in the same batch
+        if not np.array_equal(pick, u):
+            ev_pick = evaluate(problem, pick.reshape(1, -1), self._scratch)
+            nfev += 1
+            if ev_pick.penalized_cost()[0] < ev.penalized_cost()[0]:
+                return pick, ev_pick, nfev
+        return u, ev, nfev
+
+    def plan(
+        self, problem: SearchProblem, u_prev: Array | None = None, guide: Array | None = None
+    ) -> PlanResult:
+        """One decision.
+
+        u_prev: the previous decision's (N, p) plan for these UAVs, if any. guide: an (N, p)
+        seed from the guidance (e.g. the turns that follow the sweep route). Both are made
+        feasible per UAV before seeding: the population is joint, and one UAV's infeasible
+        seed row would otherwise disqualify every other UAV's good row with it. After DE each
+        UAV's row is swapped for its seed rows where that raises J (J is nearly separable across
+        UAVs, so this coordinate-wise polish is cheap and never makes the plan worse).
+        """
+        n, p = problem.n_uav, problem.horizon
+        good = self._seed_rows(problem, u_prev, guide)
+        ev: Evaluation | None = None
+        if self.optimizer == "none":
+            lib = [np.tile(row, (n, 1)) for row in manoeuvre_library(p)]
+            base = good[0] if good else np.zeros((n, p))
+            u, ev, nfev = self._swap_rows(problem, base, good[1:] + lib)
+        else:
+            u, nfev = self._de(problem, good)
+            if good:
+                u, ev, extra = self._swap_rows(problem, u, good)
+                nfev += extra
+        if ev is None:
+            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
+        if ev.violations[0] > 0:
+            u = safe_fallback(problem, u)
+            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
+        return PlanResult(u=u, evaluation=ev, nfev=nfev)
+
+    def _de(self, problem: SearchProblem, good: list[Array]) -> tuple[Array, int]:
+        """The block DE, seeded with the good rows, straight ahead and both hard turns."""
+        n, p = problem.n_uav, problem.horizon
         seeds = [*good, np.zeros((n, p)), np.full((n, p), 1.0), np.full((n, p), -1.0)]
         init = np.stack([s_.reshape(-1) for s_ in seeds])
-        per_uav = penalized_per_uav(problem, self._scratch)
         res = minimize_de_blocks(
-            per_uav,
+            penalized_per_uav(problem, self._scratch),
             -np.ones(n * p),
             np.ones(n * p),
             n,
@@ -197,35 +264,4 @@ class DeRhcPlanner:
             strategy=self.cfg.strategy,
             init=init,
         )
-        u = res.x.reshape(n, p)
-        nfev = res.nfev
-        ev: Evaluation | None = None
-        if good:
-            # one batch: each UAV's row swapped for each seed row, scored per UAV in context,
-            # and the DE's plan itself last
-            trial = np.repeat(u[None], n * len(good) + 1, axis=0)
-            for i in range(n):
-                for k, g in enumerate(good):
-                    trial[i * len(good) + k, i] = g[i]
-            ev_trial = evaluate(problem, trial.reshape(len(trial), -1), self._scratch)
-            f = ev_trial.penalized_cost_uav()
-            f_now = f[-1]
-            nfev += len(trial)
-            pick = u.copy()
-            for i in range(n):
-                f_rows = f[i * len(good) : (i + 1) * len(good), i]
-                k = int(np.argmin(f_rows))
-                if f_rows[k] < f_now[i]:
-                    pick[i] = good[k][i]
-            ev = ev_trial.row(len(trial) - 1)  # the DE plan u, scored in the same batch
-            if not np.array_equal(pick, u):  # swaps were made: keep them if J rose in context
-                ev_pick = evaluate(problem, pick.reshape(1, -1), self._scratch)
-                nfev += 1
-                if ev_pick.penalized_cost()[0] < ev.penalized_cost()[0]:
-                    u, ev = pick, ev_pick
-        if ev is None:
-            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
-        if ev.violations[0] > 0:
-            u = safe_fallback(problem, u)
-            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
-        return PlanResult(u=u, evaluation=ev, nfev=nfev)
+        return res.x.reshape(n, p), res.nfev

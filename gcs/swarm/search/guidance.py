@@ -1,10 +1,10 @@
 """Where each UAV's DE-RHC horizon should lead: sweep its strip, pursue a prior, or tidy up.
 
-This closes the two gaps the first prototype left (DESIGN.md section 6): slivers (95% coverage
+This closes the two gaps the first prototype left: slivers (95% coverage
 in 91 min against a lawnmower's 65 min) and no edge over a greedy planner on targets. A
 10 km horizon sees neither the shape of the uncovered remainder nor a prior target 20 km away,
-so each UAV gets one of three roles every decision (search.completion = "sweep"):
-- sweep: the UAV follows its strip's lawnmower route (search_sweep), whose lane order puts the
+so each UAV gets one of three roles every decision (search.guidance = "sweep"):
+- sweep: the UAV follows its strip's lawnmower route (sweep.py), whose lane order puts the
   lanes holding prior target mass first, from the first route point whose footprint is not yet
   fully observed, skipping (by a Dubins shortcut) what other UAVs or detours already covered.
   The DE objective gets the turns that follow the route (pure pursuit) as a seed and their
@@ -24,8 +24,8 @@ Cells the remaining routes will cover are "planned": they carry no coverage rewa
 controller zeroes it), so a sweeping UAV is not tempted to shift its lane by a cell toward the
 next lane (which would leave a sliver behind it), while orphans (zone shadows, missed edges)
 stay worth a detour for anyone.
-search.completion = "value" uses only the value-to-go (own strip for coverage, nearest UAV for
-targets), and "none" neither: the chapter's plain RHC with the errata fixed, for comparisons.
+search.guidance = "value" uses only the value-to-go (own strip for coverage, nearest UAV for
+targets), and "none" neither: the chapter's plain RHC (planner de-rhc).
 """
 
 from __future__ import annotations
@@ -105,6 +105,7 @@ class SearchGuidance:
         self.diameter_m = footprint_diameter_m
         self.turn_radius_m = turn_radius_m
         self.blocks = BlockGrid.build(area)
+        self.mode = cfg.options().guidance
         self.uavs = [_Uav() for _ in strips]
         self._last_s: float | None = None
         self._chase_total_s: dict[int, float] = {}
@@ -277,17 +278,17 @@ class SearchGuidance:
         ref_w = np.zeros(n)
         seeds = np.zeros((n, p))
         modes: list[str] = []
-        if cfg.completion == "none":
+        if self.mode == "none":
             return Guidance(terminal, refs, ref_w, seeds, tuple("plain" for _ in range(n)))
         beta_cov = cfg.w_cov * self.diameter_m / self.area.cell_size_m**2
-        if cfg.completion == "value":
+        if self.mode == "value":
             terminal = self._value_only(smap, pos, cov_value, beta_cov)
             return Guidance(terminal, refs, ref_w, seeds, tuple("value" for _ in range(n)))
         done = smap.observed | ~self.searchable
         for i, u in enumerate(self.uavs):
             if u.route is None:
                 pose = (float(pos[i, 0]), float(pos[i, 1]), float(heading[i]))
-                mass = smap.target_mass(include_resolved=False) if smap.targets else None
+                mass = smap.prior_mass()
                 self._set_route(
                     u,
                     strip_route(
@@ -306,7 +307,7 @@ class SearchGuidance:
             dmax = float(step_m[i]) / self.turn_radius_m
             if u.route is None:
                 strip = self.strips[i]
-                mass = smap.target_mass(include_resolved=False) if smap.targets else None
+                mass = smap.prior_mass()
                 self._set_route(
                     u,
                     strip_route(self.area, strip, pose, self.diameter_m, self.turn_radius_m, mass),
@@ -349,7 +350,7 @@ class SearchGuidance:
         return Guidance(terminal, refs, ref_w, seeds, tuple(modes), planned)
 
     def _value_only(self, smap: SearchMap, pos: Array, cov_value: Array, beta_cov: float) -> Array:
-        """completion = "value": own-strip coverage plus nearest-UAV target value-to-go."""
+        """guidance = "value": own-strip coverage plus nearest-UAV target value-to-go."""
         cfg = self.cfg
         n = len(pos)
         rho = smap.unfound_probability()

@@ -1,6 +1,6 @@
 """Extended search map (6.37, 6.38): occupancy probability p, certainty chi, detections.
 
-Errata and gaps filled (DESIGN.md section 6):
+Errata and gaps filled (README, "Where the chapter is wrong or silent"):
 - 6.37 says p = 0 means "knows nothing"; for a probability that is wrong. Here p is a posterior
   (prior_p before any look) and chi carries how much is known.
 - The chapter gives no update rules. p is updated per look by Bayes with the sensor's Pd/Pf
@@ -10,11 +10,12 @@ Errata and gaps filled (DESIGN.md section 6):
 - Prior information (search.prior, Table 6.2) is not a bump added to p: each described target
   is a TargetBelief (particle filter) moving under its motion model; unknown targets live in
   the cell-independent layer p_static. The map's probability is the chance that some target
-  is in the cell: 1 - (1 - p_static) * prod(1 - q_target).
+  is in the cell: 1 - (1 - p_static) * prod(1 - q_target). search.prior_model = "bump" instead
+  adds each blob to p_static once (prior_bump), for comparison.
 - Detections are declared when that probability passes declare_threshold; a later declaration
   within detection_gate_m of a known detection updates it instead of adding a new one.
 
-Hormones (the H of 6.38) are in gcs/swarm/hormones.py.
+Hormones (the H of 6.38) are in gcs/swarm/search/hormones.py.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from gcs.config.search import SearchConfig
+from gcs.config.search import PriorBlob, SearchConfig
 from gcs.config.world import AreaConfig, SensorConfig, ThreatZone
 from gcs.swarm.search.targets import TargetBelief, look_likelihood_ratio
 
@@ -71,6 +72,21 @@ def binary_entropy_bits(p: ArrayLike) -> Array:
     return -(q * np.log2(q) + (1.0 - q) * np.log2(1.0 - q))
 
 
+def prior_bump(blob: PriorBlob, area: AreaConfig, ground_blocked: NDArray[np.bool_]) -> Array:
+    """Per-cell chance that blob's target is there at t0: its weight spread as the Gaussian.
+
+    The density at each free cell's centre, normalized over the free cells (the particle
+    prior redraws particles that land outside them, so both put the whole weight in the area).
+    Motion is ignored: this is the prior as one static layer of the chapter's map.
+    """
+    d2 = np.sum((area.cell_centers_ne_m() - np.asarray(blob.center_ne_m)) ** 2, axis=1)
+    dens = np.where(ground_blocked, 0.0, np.exp(-d2 / (2.0 * blob.sigma_m**2)))
+    total = float(dens.sum())
+    if total <= 0.0:
+        return np.zeros(area.n_cells)
+    return np.minimum(blob.weight * dens / total, 1.0 - 1e-9)
+
+
 def ground_blocked_cells(area: AreaConfig, threats: list[ThreatZone]) -> NDArray[np.bool_]:
     """Cells a ground target cannot occupy: centre inside a no-fly or mountain polygon.
 
@@ -109,9 +125,19 @@ class SearchMap:
         self.observed = np.zeros(n, dtype=bool)
         self.looks = np.zeros(n, dtype=np.int32)
         self.near_detection = np.zeros(n, dtype=bool)
-        self.targets = [
-            TargetBelief(b, area, self.ground_blocked, cfg.particles, rng) for b in cfg.prior
-        ]
+        self.targets: list[TargetBelief] = []
+        self.bump = np.zeros(n)
+        if cfg.options().prior_model == "particles":
+            self.targets = [
+                TargetBelief(b, area, self.ground_blocked, cfg.particles, rng) for b in cfg.prior
+            ]
+        else:  # the chapter's map alone: each blob raises p once, where it started
+            for b in cfg.prior:
+                self.bump = 1.0 - (1.0 - self.bump) * (
+                    1.0 - prior_bump(b, area, self.ground_blocked)
+                )
+            self.p_static = 1.0 - (1.0 - self.p_static) * (1.0 - self.bump)
+        self.p_prior = self.p_static.copy()  # what p relaxes toward when targets can move
         self.time_s = 0.0
         self._detections: list[Detection] = []
         self._lr = np.ones(n)
@@ -266,8 +292,8 @@ class SearchMap:
         if tau is not None:
             keep = math.exp(-dt / tau)
             self.chi *= keep
-            p0 = self.cfg.prior_p
             free = ~self.ground_blocked
+            p0 = self.p_prior[free]
             self.p_static[free] = p0 + (self.p_static[free] - p0) * keep
         jitter = 0.25 * self.area.cell_size_m
         for tb in self.targets:
@@ -300,6 +326,19 @@ class SearchMap:
             if include_resolved or not tb.resolved:
                 q_none *= 1.0 - np.minimum(tb.cell_mass(self.area.n_cells), 1.0)
         return 1.0 - q_none
+
+    def prior_mass(self) -> Array | None:
+        """Per-cell chance that a described, not yet found target is there (None: no prior).
+
+        Particles: their unresolved mass. Bump: what the bumps still add to p (observations
+        wear it down by Bayes; cells near a detection no longer count).
+        """
+        if self.targets:
+            return self.target_mass(include_resolved=False)
+        if self.cfg.prior and self.cfg.options().prior_model == "bump":
+            excess = np.maximum(self.p_static - self.cfg.prior_p, 0.0)
+            return np.where(self.near_detection, 0.0, excess)
+        return None
 
     def probability_flat(self) -> Array:
         """p of 6.38: chance that some target is in each cell (flat)."""

@@ -1,4 +1,4 @@
-"""Search mission metrics (DESIGN.md section 5 search keys), scored against ground truth.
+"""Search mission metrics (the search keys of results.json), scored against ground truth.
 
 Engines feed it what happened (cells observed, detections declared, violations, the truth at
 each declaration); the control center's decisions never see it. Definitions:
@@ -115,7 +115,7 @@ class SearchMetrics:
         return float(self.series["t_s"][hit[0]]) if len(hit) else None
 
     def summary(self, path_length_m: float, decision_ms: Sequence[float]) -> dict[str, Any]:
-        """The DESIGN.md section 5 search summary."""
+        """The search summary of results.json."""
         return {
             "coverage_fraction": {
                 f"{c:g}": self.value_at("coverage_fraction", c) for c in self.checkpoints_s

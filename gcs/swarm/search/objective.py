@@ -1,16 +1,21 @@
 """The receding-horizon search objective J (6.41-6.49), batched over candidate plans.
 
 A candidate is, per UAV, p heading changes u in [-1, 1] scaled by dpsi_max = L / R_min (so every
-candidate respects the minimum turning radius, see search_geometry). For a batch of B
-candidates J has shape (B,):
+candidate respects the minimum turning radius, see geometry.py). For a batch of B candidates
+J has shape (B,):
 
     J = sum over the union of all footprints of cell_value            (JT, JF, coverage)
         + w3 (JC1 + alpha_C JC2) - w4 C + terminal value at each plan's end
 
-Errata fixed here (DESIGN.md section 6, each named where it is computed):
-- 6.43/6.44 sum p over each UAV's footprints, counting a cell once per look and per UAV, so
-  overlapping tracks score higher than disjoint ones. We score the union of every footprint
-  of every UAV of the candidate: a cell counts once.
+cell_value is built by the controller: w1 p (or w1 Pd p, search.target_reward) + w2 (1 - chi) p,
+plus the coverage reward when search.coverage_reward is on; the terminal value and the sweep
+reference come from the guidance (search.guidance), zero for the chapter's planner (de-rhc).
+
+Errata fixed here (each named where it is computed):
+- 6.43/6.44 sum p over each UAV's footprints, so overlapping tracks of different UAVs score
+  higher than disjoint ones. We score the union of every footprint of every UAV of the
+  candidate: a cell counts once (ObjectiveWeights.footprint_union; search.footprint =
+  "per_uav" sums each UAV's own union instead, as printed).
 - 6.45 telescopes to H(x_k) - H(x_{k+p}). We sum H(x_k) - H(x_{k+n}) over n = 1..p, so the whole
   track is scored, not its end.
 - 6.47 f_o = exp(r0 d cos(theta/2)) grows with distance and includes i = j. We penalize close,
@@ -18,8 +23,8 @@ Errata fixed here (DESIGN.md section 6, each named where it is computed):
   diameter; JC2 = -sum over i < j and n of f_o.
 - 6.49 is constant at fixed speed (every candidate flies p steps of length L at v). We keep it
   and add turn_cost_s_per_rad * |dpsi| so needless weaving costs something.
-Coverage completion (our addition, search_sweep): a UAV with nothing better to do is pulled
-toward its strip's sweep route, w_track * -(squared distance to the reference points in steps).
+Sweep reference (our addition, guidance.py): a sweeping UAV is pulled toward its strip's
+route, w_track * -(squared distance to the reference points in steps).
 Constraints: a sample inside a (margin-grown) forbidden zone or outside the flight box, or a
 final pose whose two minimum-radius loiter circles are both blocked, counts as a violation;
 the optimizers treat any violation as infeasible (lexicographic penalty).

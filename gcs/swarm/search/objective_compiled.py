@@ -3,7 +3,8 @@
 The numpy reference (objective_numpy.py) spends most of its time in numpy's per-call overhead:
 a batch of 24 candidates x 4 UAVs is a few thousand numbers per array, and an evaluation is
 ~60 array operations. Here one loop per candidate and UAV integrates the arcs, gathers the
-footprint cells, forms the union (a stamp per cell instead of an owner table) and scores every
+footprint cells, forms the union (a stamp per cell instead of an owner table; with
+footprint_union off, one union per UAV, summed) and scores every
 term, with the same arithmetic in the same order wherever numpy's is sequential (cumulative
 sums and products); sums numpy does pairwise may differ in the last bits.
 
@@ -47,7 +48,8 @@ class _Context:
     ref: Array
     ref_scale: Array
     h_now: Array
-    scalars: Array  # cells_x, cells_y, 1 / cell size, s, p, w3, w4, alpha_c, r0 / D, turn, w_track
+    scalars: Array  # cells_x, cells_y, 1 / cell size, s, p, w3, w4, alpha_c, r0 / D, turn,
+    # w_track, union (1) or per-UAV (0) footprint sum
 
 
 def _context(problem: SearchProblem) -> _Context:
@@ -110,6 +112,7 @@ def _context(problem: SearchProblem) -> _Context:
                 w.r0 / w.footprint_diameter_m,
                 w.turn_cost_s_per_rad,
                 w.w_track,
+                1.0 if w.footprint_union else 0.0,
             ],
             dtype=float,
         ),
@@ -173,12 +176,13 @@ def _kernel(
         scalars[9],
         scalars[10],
     )
+    union = scalars[11] != 0.0
     th = np.empty((n, p), dtype=np.complex128)  # unit headings at the track points
     inv_s = 1.0 / s
     n_circ = circ.shape[0]
     half_c = n_circ // 2
     for b in range(b_n):
-        stamp = stamp0 + b
+        stamp = stamp0 + b * n  # union: one stamp per candidate; per UAV: one per UAV
         tp = points[b]
         for i in range(n):
             parts[b, 2, i] = 0.0  # JC2 accumulates over pairs
@@ -187,8 +191,10 @@ def _kernel(
             z0 = complex(pose[i, 0], pose[i, 1])
             psi0, step, dmax = pose[i, 2], pose[i, 3], pose[i, 4]
             head = complex(math.cos(psi0), math.sin(psi0))
+            if not union:
+                stamp = stamp0 + b * n + i
             acc = 0j
-            own = jc1 = track = 0.0
+            own = fresh = jc1 = track = 0.0
             abs_turn = 0.0
             count = 0
             pvi = pvj = 0
@@ -220,6 +226,7 @@ def _kernel(
                                 if stamps[c] != stamp:
                                     stamps[c] = stamp
                                     rew += val
+                                    fresh += val
                     else:  # the cells the disc gains by its move
                         di = min(max(vi - pvi, -1), 1)
                         dj = min(max(vj - pvj, -1), 1)
@@ -233,6 +240,7 @@ def _kernel(
                                 if stamps[c] != stamp:
                                     stamps[c] = stamp
                                     rew += val
+                                    fresh += val
                     pvi, pvj = vi, vj
                 # track point k: hormone (JC1), reference distance, pair terms later
                 hv = hormone[vi * cy + vj] if (0 <= vi < cx and 0 <= vj < cy) else 0.0
@@ -259,7 +267,7 @@ def _kernel(
                     if _hit(q.real, q.imag, blocked, raster):
                         trapped = True
                         break
-            parts[b, 0, i] = own
+            parts[b, 0, i] = own if union else fresh
             parts[b, 1, i] = jc1
             parts[b, 3, i] = flight_s[i] + turn * abs_turn
             parts[b, 4, i] = terminal[i, ti * cy + tj]
@@ -276,10 +284,12 @@ def _kernel(
                     f_sum += math.exp(d * (-r0_d)) * (0.5 + 0.5 * cos_theta)
                 parts[b, 2, i] += f_sum
                 parts[b, 2, j] += f_sum
-        own_sum = 0.0
-        for i in range(n):
-            own_sum += parts[b, 0, i]
-        share = (own_sum - rew) / n
+        share = 0.0
+        if union:  # each UAV's own cells less an equal share of what the union removed
+            own_sum = 0.0
+            for i in range(n):
+                own_sum += parts[b, 0, i]
+            share = (own_sum - rew) / n
         for i in range(n):
             parts[b, 0, i] -= share
             parts[b, 2, i] *= -0.5
@@ -304,7 +314,7 @@ def _run(
     stamps = table.stamp_table(problem.area.n_cells)
     stamp0 = table.next_stamp
     b, n = u.shape[0], problem.n_uav
-    table.next_stamp += b
+    table.next_stamp += b * n
     parts = np.empty((b, 8, n))
     reward = np.empty(b)
     pen = np.empty((b, n))
@@ -384,7 +394,7 @@ def warm_up() -> None:
         np.zeros((1, 1, 2)),
         np.zeros(1),
         np.zeros(1),
-        np.array([2.0, 2.0, 0.01, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0]),
+        np.array([2.0, 2.0, 0.01, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0]),
         np.zeros(4, dtype=np.int64),
         1,
         np.empty((1, 8, 1)),

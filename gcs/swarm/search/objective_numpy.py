@@ -164,7 +164,7 @@ def evaluate_numpy(
     s = problem.samples_per_step
     w = problem.weights
     ctx = _context(problem)
-    # the candidates' arcs, split into s sub-arcs per step (search_geometry.arc_track, inlined:
+    # the candidates' arcs, split into s sub-arcs per step (geometry.arc_track, inlined:
     # headings as unit complex numbers, so one exp per step replaces a cos and sin per sample)
     dpsi = u.reshape(b, n, p) * problem.dpsi_max_rad[:, None]
     sub = dpsi * (1.0 / s)
@@ -199,9 +199,16 @@ def evaluate_numpy(
     # 6.43/6.44): the owner table counts each cell once per candidate (a turning track
     # re-enters cells a step or two back; UAVs share cells); per UAV, its own new cells less an
     # equal share of what the union removed.
-    own = values.sum(axis=2)
-    reward = union_sum(entries.reshape(b, -1), values.reshape(b, -1), ctx.zero_cell + 1, scratch)
-    own = own - ((own.sum(axis=1) - reward) / n)[:, None]
+    if w.footprint_union:
+        own = values.sum(axis=2)
+        keys = entries.reshape(b, -1)
+        reward = union_sum(keys, values.reshape(b, -1), ctx.zero_cell + 1, scratch)
+        own = own - ((own.sum(axis=1) - reward) / n)[:, None]
+    else:  # 6.43/6.44 as printed: each UAV's own union, summed over the UAVs
+        keys = entries.reshape(b * n, -1)
+        own = union_sum(keys, values.reshape(b * n, -1), ctx.zero_cell + 1, scratch)
+        own = own.reshape(b, n)
+        reward = own.sum(axis=1)
     zp = z[:, :, s - 1 :: s]  # track points
     # JC1: hormone along the whole track (erratum 6.45: sum, not a telescoping difference)
     jc1_u = (ctx.h_now[None, :, None] - ctx.hormone[base[:, :, s - 1 :: s]]).sum(axis=2)

@@ -33,6 +33,7 @@ class ObjectiveWeights:
     turn_cost_s_per_rad: float
     footprint_diameter_m: float
     w_track: float = 0.0
+    footprint_union: bool = True  # False: each UAV's own union, summed (6.43/6.44 as printed)
 
 
 @dataclass(frozen=True)
@@ -42,9 +43,9 @@ class SearchProblem:
     cell_value: (n_cells,) reward for a cell entering the union of footprints.
     hormone: (n_cells,) the H layer. terminal: (N, n_cells) value of ending a plan in a cell.
     Poses: (N, 2) positions, (N,) headings/speeds; step_m (N,) track-point spacing.
-    ref_ne_m (N, p, 2) and ref_weight (N,): sweep reference points per UAV (coverage completion,
-    see search_sweep); a UAV with weight 0 has none. backend: which implementation of J scores
-    candidates (the compiled kernel, or the numpy reference it is tested against).
+    ref_ne_m (N, p, 2) and ref_weight (N,): sweep reference points per UAV (guidance.py); a
+    UAV with weight 0 has none. backend: which implementation of J scores candidates (the
+    compiled kernel, or the numpy reference it is tested against).
     """
 
     area: AreaConfig

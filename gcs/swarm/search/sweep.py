@@ -1,7 +1,7 @@
 """Parallel-sweep routes: lanes one footprint apart, Dubins-joined, one strip per UAV.
 
 The lawnmower baseline flies these routes as they are; DE-RHC uses the same route as the
-coverage-completion reference it returns to between detours (search_controller). Lanes run
+sweep reference it returns to between detours (guidance.py). Lanes run
 north-south; the east extent is split into whole lanes, as evenly as possible among the UAVs
 (25 lanes of 2 km over 50 km: 7, 6, 6, 6), so no strip ends in a partial, overlapping lane.
 Lanes are joined by Dubins turns at R_min in the cheaper of boustrophedon and skip-one order

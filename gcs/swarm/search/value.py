@@ -5,7 +5,7 @@
   eating the uncovered region from its edges is preferred and fewer slivers are left.
 - Value-to-go: V(x) = max_b (R[b] - beta * |x - b|) over 4 km blocks b, R[b] the reward left
   in block b that the UAV may claim, beta the reward per metre of travel. Added at each plan's
-  end point (search_guidance decides which reward each UAV claims), it points the horizon at
+  end point (guidance.py decides which reward each UAV claims), it points the horizon at
   reward it cannot reach within p steps.
 """
 

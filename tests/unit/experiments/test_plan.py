@@ -222,7 +222,8 @@ def test_search_definitions_cover_every_planner() -> None:
     assert search
     for name in search:
         assert set(load_experiment(name).vary["search.planner"]) == {
-            "de",
+            "de-guided",
+            "de-rhc",
             "lawnmower",
             "greedy",
             "random",

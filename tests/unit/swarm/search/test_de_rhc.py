@@ -194,9 +194,36 @@ def test_de_turns_toward_a_valuable_region() -> None:
     assert res.evaluation.reward[0] > 0.0
 
 
-@pytest.mark.parametrize("planner", ["de", "greedy", "random", "lawnmower"])
-def test_every_planner_is_deterministic_for_a_seed(planner: str) -> None:
-    sc = load_scenario("search", [f"search.planner={planner}"])
+VARIANTS = [
+    ["search.planner=de-guided"],
+    ["search.planner=de-rhc"],
+    ["search.planner=greedy"],
+    ["search.planner=random"],
+    ["search.planner=lawnmower"],
+    # every option of the DE planners, one at a time against each preset
+    ["search.planner=de-guided", "search.guidance=value"],
+    ["search.planner=de-guided", "search.guidance=none"],
+    ["search.planner=de-guided", "search.optimizer=none"],
+    ["search.planner=de-guided", "search.coverage_reward=false"],
+    ["search.planner=de-guided", "search.footprint=per_uav"],
+    ["search.planner=de-guided", "search.hormones=false"],
+    ["search.planner=de-guided", "search.prior_model=bump"],
+    ["search.planner=de-guided", "search.target_reward=p"],
+    ["search.planner=de-rhc", "search.guidance=sweep"],
+    ["search.planner=de-rhc", "search.coverage_reward=true"],
+    ["search.planner=de-rhc", "search.footprint=per_uav"],
+    ["search.planner=de-rhc", "search.hormones=false"],
+    ["search.planner=de-rhc", "search.prior_model=bump"],
+    ["search.planner=de-rhc", "search.target_reward=pd_p"],
+    ["search.planner=greedy", "search.coverage_reward=false", "search.prior_model=bump"],
+]
+
+
+@pytest.mark.parametrize("sets", VARIANTS, ids=lambda v: ",".join(x.split(".", 1)[1] for x in v))
+def test_every_planner_variant_is_deterministic_for_a_seed(sets: list[str]) -> None:
+    sc = load_scenario("search", sets)
+    assert sc.search is not None
+    planner = sc.search.planner
 
     def run(seed: int) -> list[tuple[float, ...]]:
         w = sc.world
@@ -223,7 +250,7 @@ def test_every_planner_is_deterministic_for_a_seed(planner: str) -> None:
         return out
 
     assert run(4) == run(4)
-    if planner in ("de", "random"):
+    if planner in ("de-guided", "de-rhc", "random") and sc.search.options().optimizer == "de":
         assert run(4) != run(5)
 
 
