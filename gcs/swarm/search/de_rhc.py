@@ -1,31 +1,35 @@
 """DE-based receding-horizon search (6.41-6.49): every UAV's next p track points at once.
 
 Each decision is one DE run over the joint vector of every UAV's p heading changes (N * p
-variables in [-1, 1], see search_objective), maximizing J. The population is seeded with the
+variables in [-1, 1], see objective.py), maximizing J. The population is seeded with the
 previous plan shifted by one step (what the UAV would fly if nothing changed: feasible by the
 previous decision's terminal loiter circle, so recursive feasibility holds), straight ahead and
 both hard turns. DE's greedy selection is elitist, so the result is never worse than the shifted
 previous plan. If the best plan still violates a constraint (no feasible candidate in the
-population), each UAV falls back to the safest member of a small manoeuvre library.
+population), each UAV falls back to the safest member of a small manoeuvre library. The same
+planner serves de-rhc (no guidance: only the previous plan and the fixed seeds) and de-guided
+(the guidance's seed and terminal values); search.optimizer = "none" replaces the DE by the
+best of the seeds and the library.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import lru_cache
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gcs.config.search import DeConfig
-from gcs.swarm.optim.de import minimize_de_blocks
+from gcs.swarm.optim.de_blocks import minimize_de_blocks
 from gcs.swarm.search.objective import (
     Evaluation,
     SearchProblem,
     UnionScratch,
-    candidate_tracks,
     evaluate,
     penalized_per_uav,
-    violations,
+    violations_and_points,
 )
 
 Array = NDArray[np.float64]
@@ -40,8 +44,8 @@ class PlanResult:
     nfev: int
 
 
-def manoeuvre_library(horizon: int) -> Array:
-    """(m, p) turn sequences: constant turns, and a turn followed by a different turn."""
+@lru_cache(maxsize=8)
+def _library(horizon: int) -> Array:
     levels = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
     seqs = []
     split = max(1, horizon // 2)
@@ -50,7 +54,17 @@ def manoeuvre_library(horizon: int) -> Array:
             seq = np.full(horizon, b)
             seq[:split] = a
             seqs.append(seq)
-    return np.unique(np.asarray(seqs), axis=0)
+    out = np.unique(np.asarray(seqs), axis=0)
+    out.setflags(write=False)
+    return out
+
+
+def manoeuvre_library(horizon: int) -> Array:
+    """(m, p) turn sequences: constant turns, and a turn followed by a different turn.
+
+    Built once per horizon (read-only: callers copy what they change).
+    """
+    return _library(horizon)
 
 
 def track_candidates(seed: Array, horizon: int) -> Array:
@@ -69,6 +83,7 @@ def repair(problem: SearchProblem, u: Array, clear: NDArray[np.bool_] | None = N
     """Per UAV, keep a feasible row of u; else the feasible candidate around it closest to it.
 
     clear: per UAV, whether its row is already known to be feasible (saves the batched check).
+    Feasibility is the objective's own violation count, so repair and the DE agree on it.
     """
     out = u.copy()
     # one batched check first: in the common case every row is already feasible
@@ -78,13 +93,13 @@ def repair(problem: SearchProblem, u: Array, clear: NDArray[np.bool_] | None = N
         if clear[i]:
             continue
         sub = single_uav(problem, i)
-        if violations(sub, candidate_tracks(sub, u[i][None, :]))[0] == 0:
+        cand = np.concatenate([u[i][None, :], track_candidates(u[i], problem.horizon)])
+        viol, pts = violations_and_points(sub, cand)
+        if viol[0] == 0:
             continue
-        cand = track_candidates(u[i], problem.horizon)
-        tr = candidate_tracks(sub, cand)
-        ref = candidate_tracks(sub, u[i][None, :]).points_ne_m[0, 0]
-        err = np.sum((tr.points_ne_m[:, 0] - ref[None]) ** 2, axis=(1, 2))
-        out[i] = cand[int(np.lexsort((err, violations(sub, tr)))[0])]
+        pts = pts[:, 0]
+        err = np.sum((pts[1:] - pts[0][None]) ** 2, axis=(1, 2))
+        out[i] = cand[1 + int(np.lexsort((err, viol[1:]))[0])]
     return out
 
 
@@ -106,12 +121,11 @@ def safe_fallback(problem: SearchProblem, u: Array) -> Array:
     out = u.copy()
     for i in range(problem.n_uav):
         sub = single_uav(problem, i)
-        v = violations(sub, candidate_tracks(sub, u[i][None, :]))[0]
-        if v == 0:
+        viol = evaluate(sub, np.concatenate([u[i][None, :], lib])).violations
+        if viol[0] == 0:
             continue
-        lv = violations(sub, candidate_tracks(sub, lib))
         dist = np.sum((lib - u[i]) ** 2, axis=1)
-        out[i] = lib[np.lexsort((dist, lv))[0]]
+        out[i] = lib[np.lexsort((dist, viol[1:]))[0]]
     return out
 
 
@@ -124,6 +138,8 @@ def single_uav(problem: SearchProblem, i: int) -> SearchProblem:
         speed_m_s=problem.speed_m_s[i : i + 1],
         step_m=problem.step_m[i : i + 1],
         terminal=problem.terminal[i : i + 1],
+        ref_ne_m=None if problem.ref_ne_m is None else problem.ref_ne_m[i : i + 1],
+        ref_weight=None if problem.ref_weight is None else problem.ref_weight[i : i + 1],
     )
 
 
@@ -133,12 +149,70 @@ class DeRhcPlanner:
     The DE is minimize_de_blocks: one population of joint vectors, selection per UAV block
     (J is a sum of per-UAV terms plus weak pair terms), so N cooperating 5-variable DEs share
     each batched evaluation; in 20 variables a joint-selection DE needs many times the budget.
+    optimizer = "none" skips the DE (search.optimizer): each UAV takes the best, by J in the
+    context of the others, of its seed rows and the manoeuvre library.
     """
 
-    def __init__(self, cfg: DeConfig, rng: np.random.Generator) -> None:
+    def __init__(
+        self, cfg: DeConfig, rng: np.random.Generator, optimizer: Literal["de", "none"] = "de"
+    ) -> None:
         self.cfg = cfg
         self.rng = rng
+        self.optimizer = optimizer
         self._scratch = UnionScratch()
+
+    def _seed_rows(
+        self, problem: SearchProblem, u_prev: Array | None, guide: Array | None
+    ) -> list[Array]:
+        """The guide and the shifted previous plan, each made feasible per UAV (if given)."""
+        n, p = problem.n_uav, problem.horizon
+        good: list[Array] = []
+        g_row = guide if guide is not None and guide.shape == (n, p) else None
+        w_row = shift_plan(u_prev) if u_prev is not None and u_prev.shape == (n, p) else None
+        rows = [r for r in (g_row, w_row) if r is not None]
+        if rows:  # both seeds' feasibility in one batch
+            ok = evaluate(problem, np.stack([r.reshape(-1) for r in rows]), self._scratch)
+            clear = ok.violations_uav == 0
+        if g_row is not None:
+            good.append(repair(problem, g_row, clear[0]))
+        if w_row is not None:
+            warm = repair(problem, w_row, clear[-1])
+            if g_row is not None:
+                has = np.any(g_row != 0.0, axis=1, keepdims=True)
+                good.append(np.where(has, good[0], warm))
+            good.append(warm)
+        return good
+
+    def _swap_rows(
+        self, problem: SearchProblem, u: Array, options: list[Array]
+    ) -> tuple[Array, Evaluation, int]:
+        """Per UAV, its row of u swapped for the best of the options' rows where that raises J.
+
+        One batch: each UAV's row swapped for each option's row, scored per UAV in the context
+        of the others, and u itself last; the swaps are kept together only if J rose.
+        """
+        n, m = problem.n_uav, len(options)
+        trial = np.repeat(u[None], n * m + 1, axis=0)
+        for i in range(n):
+            for k, g in enumerate(options):
+                trial[i * m + k, i] = g[i]
+        ev_trial = evaluate(problem, trial.reshape(len(trial), -1), self._scratch)
+        f = ev_trial.penalized_cost_uav()
+        f_now = f[-1]
+        nfev = len(trial)
+        pick = u.copy()
+        for i in range(n):
+            f_rows = f[i * m : (i + 1) * m, i]
+            k = int(np.argmin(f_rows))
+            if f_rows[k] < f_now[i]:
+                pick[i] = options[k][i]
+        ev = ev_trial.row(len(trial) - 1)  # u, scored in the same batch
+        if not np.array_equal(pick, u):
+            ev_pick = evaluate(problem, pick.reshape(1, -1), self._scratch)
+            nfev += 1
+            if ev_pick.penalized_cost()[0] < ev.penalized_cost()[0]:
+                return pick, ev_pick, nfev
+        return u, ev, nfev
 
     def plan(
         self, problem: SearchProblem, u_prev: Array | None = None, guide: Array | None = None
@@ -153,26 +227,31 @@ class DeRhcPlanner:
         UAVs, so this coordinate-wise polish is cheap and never makes the plan worse).
         """
         n, p = problem.n_uav, problem.horizon
-        good: list[Array] = []
-        use_guide = guide is not None and guide.shape == (n, p)
-        use_prev = u_prev is not None and u_prev.shape == (n, p)
-        rows = ([guide] if use_guide else []) + ([shift_plan(u_prev)] if use_prev else [])
-        if rows:  # both seeds' feasibility in one batch
-            ok = evaluate(problem, np.stack([r.reshape(-1) for r in rows]), self._scratch)
-            clear = ok.violations_uav == 0
-        if use_guide:
-            good.append(repair(problem, guide, clear[0]))
-        if use_prev:
-            warm = repair(problem, rows[-1], clear[-1])
+        good = self._seed_rows(problem, u_prev, guide)
+        ev: Evaluation | None = None
+        if self.optimizer == "none":
+            lib = [np.tile(row, (n, 1)) for row in manoeuvre_library(p)]
+            base = good[0] if good else np.zeros((n, p))
+            u, ev, nfev = self._swap_rows(problem, base, good[1:] + lib)
+        else:
+            u, nfev = self._de(problem, good)
             if good:
-                has = np.any(guide != 0.0, axis=1, keepdims=True)
-                good.append(np.where(has, good[0], warm))
-            good.append(warm)
+                u, ev, extra = self._swap_rows(problem, u, good)
+                nfev += extra
+        if ev is None:
+            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
+        if ev.violations[0] > 0:
+            u = safe_fallback(problem, u)
+            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
+        return PlanResult(u=u, evaluation=ev, nfev=nfev)
+
+    def _de(self, problem: SearchProblem, good: list[Array]) -> tuple[Array, int]:
+        """The block DE, seeded with the good rows, straight ahead and both hard turns."""
+        n, p = problem.n_uav, problem.horizon
         seeds = [*good, np.zeros((n, p)), np.full((n, p), 1.0), np.full((n, p), -1.0)]
         init = np.stack([s_.reshape(-1) for s_ in seeds])
-        per_uav = penalized_per_uav(problem, self._scratch)
         res = minimize_de_blocks(
-            per_uav,
+            penalized_per_uav(problem, self._scratch),
             -np.ones(n * p),
             np.ones(n * p),
             n,
@@ -185,35 +264,4 @@ class DeRhcPlanner:
             strategy=self.cfg.strategy,
             init=init,
         )
-        u = res.x.reshape(n, p)
-        nfev = res.nfev
-        ev: Evaluation | None = None
-        if good:
-            # one batch: each UAV's row swapped for each seed row, scored per UAV in context,
-            # and the DE's plan itself last
-            trial = np.repeat(u[None], n * len(good) + 1, axis=0)
-            for i in range(n):
-                for k, g in enumerate(good):
-                    trial[i * len(good) + k, i] = g[i]
-            ev_trial = evaluate(problem, trial.reshape(len(trial), -1), self._scratch)
-            f = ev_trial.penalized_cost_uav()
-            f_now = f[-1]
-            nfev += len(trial)
-            pick = u.copy()
-            for i in range(n):
-                rows = f[i * len(good) : (i + 1) * len(good), i]
-                k = int(np.argmin(rows))
-                if rows[k] < f_now[i]:
-                    pick[i] = good[k][i]
-            ev = ev_trial.row(len(trial) - 1)  # the DE plan u, scored in the same batch
-            if not np.array_equal(pick, u):  # swaps were made: keep them if J rose in context
-                ev_pick = evaluate(problem, pick.reshape(1, -1), self._scratch)
-                nfev += 1
-                if ev_pick.penalized_cost()[0] < ev.penalized_cost()[0]:
-                    u, ev = pick, ev_pick
-        if ev is None:
-            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
-        if ev.violations[0] > 0:
-            u = safe_fallback(problem, u)
-            ev = evaluate(problem, u.reshape(1, -1), self._scratch)
-        return PlanResult(u=u, evaluation=ev, nfev=nfev)
+        return res.x.reshape(n, p), res.nfev

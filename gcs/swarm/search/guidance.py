@@ -1,10 +1,10 @@
 """Where each UAV's DE-RHC horizon should lead: sweep its strip, pursue a prior, or tidy up.
 
-This closes the two gaps the first prototype left (DESIGN.md section 6): slivers (95% coverage
+This closes the two gaps the first prototype left: slivers (95% coverage
 in 91 min against a lawnmower's 65 min) and no edge over a greedy planner on targets. A
 10 km horizon sees neither the shape of the uncovered remainder nor a prior target 20 km away,
-so each UAV gets one of three roles every decision (search.completion = "sweep"):
-- sweep: the UAV follows its strip's lawnmower route (search_sweep), whose lane order puts the
+so each UAV gets one of three roles every decision (search.guidance = "sweep"):
+- sweep: the UAV follows its strip's lawnmower route (sweep.py), whose lane order puts the
   lanes holding prior target mass first, from the first route point whose footprint is not yet
   fully observed, skipping (by a Dubins shortcut) what other UAVs or detours already covered.
   The DE objective gets the turns that follow the route (pure pursuit) as a seed and their
@@ -24,12 +24,13 @@ Cells the remaining routes will cover are "planned": they carry no coverage rewa
 controller zeroes it), so a sweeping UAV is not tempted to shift its lane by a cell toward the
 next lane (which would leave a sliver behind it), while orphans (zone shadows, missed edges)
 stay worth a detour for anyone.
-search.completion = "value" uses only the value-to-go (own strip for coverage, nearest UAV for
-targets), and "none" neither: the chapter's plain RHC with the errata fixed, for comparisons.
+search.guidance = "value" uses only the value-to-go (own strip for coverage, nearest UAV for
+targets), and "none" neither: the chapter's plain RHC (planner de-rhc).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -104,6 +105,7 @@ class SearchGuidance:
         self.diameter_m = footprint_diameter_m
         self.turn_radius_m = turn_radius_m
         self.blocks = BlockGrid.build(area)
+        self.mode = cfg.options().guidance
         self.uavs = [_Uav() for _ in strips]
         self._last_s: float | None = None
         self._chase_total_s: dict[int, float] = {}
@@ -127,16 +129,16 @@ class SearchGuidance:
         """Reference points and seed along the route, or None when the route is finished."""
         assert u.route is not None and u.route_s is not None and u.route_cells is not None
         pos = np.array(pose[:2])
-        s = u.route.project(pos, u.cursor_m - step_m, u.cursor_m + 3.0 * step_m)
+        s = u.route.project1(pose[0], pose[1], u.cursor_m - step_m, u.cursor_m + 3.0 * step_m)
         s_next = next_undone(u.route_s, u.route_cells, done, s)
         if s_next is None:
             return None
-        goal = u.route.at(np.array([s_next]))
-        goal_pose = (float(goal[0][0, 0]), float(goal[0][0, 1]), float(goal[1][0]))
+        goal_pose = u.route.at1(s_next)
         ahead = s_next - s
         if rejoin or ahead > 2.0 * step_m:
             shortcut = dubins_path(pose, goal_pose, self.turn_radius_m).length_m
-            off_route = float(np.linalg.norm(u.route.at(np.array([s]))[0][0] - pos))
+            on_n, on_e, _ = u.route.at1(s)
+            off_route = math.hypot(on_n - pose[0], on_e - pose[1])
             if rejoin or off_route > step_m or shortcut + 2.0 * step_m < ahead:
                 self._set_route(u, join_route(pose, u.route.tail(s_next), self.turn_radius_m))
                 s = 0.0
@@ -181,18 +183,21 @@ class SearchGuidance:
         return True
 
     # -- pursuit --------------------------------------------------------------------------
-    def _route_eta_s(self, point_ne_m: Array, speed_m_s: float) -> float:
-        """How soon some UAV's remaining route passes over a point (inf: never)."""
-        best = np.inf
+    def _route_etas_s(self, points_ne_m: Array, speed_m_s: float) -> Array:
+        """How soon some UAV's remaining route passes over each point (inf: never), (T,)."""
+        best = np.full(len(points_ne_m), np.inf)
         reach2 = (0.5 * self.diameter_m + self.area.cell_size_m) ** 2
         for u in self.uavs:
             if u.route_pts is None or u.route_s is None:
                 continue
             ahead = u.route_s >= u.cursor_m
-            d2 = np.sum((u.route_pts[ahead] - point_ne_m) ** 2, axis=1)
-            hit = np.flatnonzero(d2 <= reach2)
-            if len(hit):
-                best = min(best, (float(u.route_s[ahead][hit[0]]) - u.cursor_m) / speed_m_s)
+            if not ahead.any():
+                continue
+            d2 = np.sum((u.route_pts[ahead][:, None, :] - points_ne_m[None]) ** 2, axis=-1)
+            hit = d2 <= reach2
+            first = np.argmax(hit, axis=0)  # the first sample over each point, if any
+            eta = (u.route_s[ahead][first] - u.cursor_m) / speed_m_s
+            best = np.where(hit.any(axis=0), np.minimum(best, eta), best)
         return best
 
     def _assign(self, smap: SearchMap, pos: Array, dt_s: float, speed_m_s: float) -> None:
@@ -218,12 +223,17 @@ class SearchGuidance:
             r = self._pursuit_value(smap, k)
             value[:, c] = np.max(r[None, :] - beta * d, axis=1)
         chased = {u.target for u in self.uavs}
-        for c, k in enumerate(live):
-            tb = smap.targets[k]
-            if k in chased or tb.mass_in_area() <= 0.0:
-                continue
-            centroid = np.average(tb.pos_ne_m, axis=0, weights=tb.weight + 1e-300)
-            if self._route_eta_s(centroid, speed_m_s) <= cfg.pursue_eta_s:
+        cols = [c for c, k in enumerate(live) if k not in chased]
+        cols = [c for c in cols if smap.targets[live[c]].mass_in_area() > 0.0]
+        if cols:
+            centroids = np.stack(
+                [
+                    np.average(tb.pos_ne_m, axis=0, weights=tb.weight + 1e-300)
+                    for tb in (smap.targets[live[c]] for c in cols)
+                ]
+            )
+            reached = self._route_etas_s(centroids, speed_m_s) <= cfg.pursue_eta_s
+            for c in np.asarray(cols)[reached]:
                 value[:, c] = -np.inf
         for i, u in enumerate(self.uavs):
             for c, k in enumerate(live):
@@ -268,17 +278,17 @@ class SearchGuidance:
         ref_w = np.zeros(n)
         seeds = np.zeros((n, p))
         modes: list[str] = []
-        if cfg.completion == "none":
+        if self.mode == "none":
             return Guidance(terminal, refs, ref_w, seeds, tuple("plain" for _ in range(n)))
         beta_cov = cfg.w_cov * self.diameter_m / self.area.cell_size_m**2
-        if cfg.completion == "value":
+        if self.mode == "value":
             terminal = self._value_only(smap, pos, cov_value, beta_cov)
             return Guidance(terminal, refs, ref_w, seeds, tuple("value" for _ in range(n)))
         done = smap.observed | ~self.searchable
         for i, u in enumerate(self.uavs):
             if u.route is None:
                 pose = (float(pos[i, 0]), float(pos[i, 1]), float(heading[i]))
-                mass = smap.target_mass(include_resolved=False) if smap.targets else None
+                mass = smap.prior_mass()
                 self._set_route(
                     u,
                     strip_route(
@@ -297,7 +307,7 @@ class SearchGuidance:
             dmax = float(step_m[i]) / self.turn_radius_m
             if u.route is None:
                 strip = self.strips[i]
-                mass = smap.target_mass(include_resolved=False) if smap.targets else None
+                mass = smap.prior_mass()
                 self._set_route(
                     u,
                     strip_route(self.area, strip, pose, self.diameter_m, self.turn_radius_m, mass),
@@ -340,7 +350,7 @@ class SearchGuidance:
         return Guidance(terminal, refs, ref_w, seeds, tuple(modes), planned)
 
     def _value_only(self, smap: SearchMap, pos: Array, cov_value: Array, beta_cov: float) -> Array:
-        """completion = "value": own-strip coverage plus nearest-UAV target value-to-go."""
+        """guidance = "value": own-strip coverage plus nearest-UAV target value-to-go."""
         cfg = self.cfg
         n = len(pos)
         rho = smap.unfound_probability()

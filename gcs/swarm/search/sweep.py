@@ -1,7 +1,7 @@
 """Parallel-sweep routes: lanes one footprint apart, Dubins-joined, one strip per UAV.
 
 The lawnmower baseline flies these routes as they are; DE-RHC uses the same route as the
-coverage-completion reference it returns to between detours (search_controller). Lanes run
+sweep reference it returns to between detours (guidance.py). Lanes run
 north-south; the east extent is split into whole lanes, as evenly as possible among the UAVs
 (25 lanes of 2 km over 50 km: 7, 6, 6, 6), so no strip ends in a partial, overlapping lane.
 Lanes are joined by Dubins turns at R_min in the cheaper of boustrophedon and skip-one order
@@ -11,7 +11,7 @@ Lanes are joined by Dubins turns at R_min in the cheaper of boustrophedon and sk
 from __future__ import annotations
 
 import math
-from bisect import bisect_left, bisect_right
+from bisect import bisect_left
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -23,6 +23,7 @@ from gcs.config.world import AreaConfig
 from gcs.domain.angles import wrap_pi
 from gcs.swarm.search.dubins import dubins_path
 from gcs.swarm.search.geometry import vertex_disc_stencil, vertex_index
+from gcs.swarm.search.tracking import project_route, rollout
 
 Array = NDArray[np.float64]
 
@@ -63,6 +64,16 @@ class Route:
         return float(self.s_m[lo + int(np.argmin(d2))])
 
     @cached_property
+    def arrays(self) -> tuple[Array, Array, Array, Array]:
+        """C-contiguous s, north, east, heading (the compiled rollout's view of the route)."""
+        return (
+            np.ascontiguousarray(self.s_m, dtype=float),
+            np.ascontiguousarray(self.points_ne_m[:, 0], dtype=float),
+            np.ascontiguousarray(self.points_ne_m[:, 1], dtype=float),
+            np.ascontiguousarray(self.headings_rad, dtype=float),
+        )
+
+    @cached_property
     def _lists(self) -> tuple[list[float], list[float], list[float], list[float]]:
         """Python-float copies for the scalar paths (tracking_seed calls them per substep)."""
         pts = self.points_ne_m
@@ -79,19 +90,9 @@ class Route:
         return pn[k] + t * (pn[k + 1] - pn[k]), pe[k] + t * (pe[k + 1] - pe[k]), hd[k] + t * dpsi
 
     def project1(self, n_m: float, e_m: float, s_lo: float, s_hi: float) -> float:
-        """project() for one position in plain floats."""
-        sm, pn, pe, _ = self._lists
-        lo = bisect_left(sm, max(0.0, s_lo))
-        hi = bisect_right(sm, min(sm[-1], s_hi))
-        if hi <= lo:
-            return min(max(s_lo, 0.0), sm[-1])
-        best, arg = math.inf, lo
-        for k in range(lo, hi):
-            dn, de = pn[k] - n_m, pe[k] - e_m
-            d2 = dn * dn + de * de
-            if d2 < best:
-                best, arg = d2, k
-        return sm[arg]
+        """project() for one position in plain floats (compiled: tracking_seed calls it too)."""
+        sm, pn, pe, _ = self.arrays
+        return float(project_route(sm, pn, pe, float(n_m), float(e_m), float(s_lo), float(s_hi)))
 
     def tail(self, s_from: float) -> Route:
         """The route from arc length s_from on."""
@@ -256,7 +257,7 @@ def strip_route(
         lane_of = np.argmin(np.abs(centers[:, 1][:, None] - lanes[None, :]), axis=1)
         inside = (centers[:, 1] >= strip[0]) & (centers[:, 1] < strip[1])
         m = np.where(inside, prior_mass, 0.0)
-        lane_mass = np.bincount(lane_of, weights=m, minlength=len(lanes))
+        lane_mass = np.bincount(lane_of, weights=m, minlength=len(lanes)).astype(float, copy=False)
         wn = np.bincount(lane_of, weights=m * centers[:, 0], minlength=len(lanes))
         lane_north = np.where(lane_mass > 0, wn / np.where(lane_mass > 0, lane_mass, 1), 0.0)
     return lawnmower_route(
@@ -297,10 +298,17 @@ def next_undone(
     s_samples: Array, cells: Array, done_cells: NDArray[np.bool_], s_from: float
 ) -> float | None:
     """Arc length of the first route sample at or after s_from that still sees an undone cell."""
+    start = int(np.searchsorted(s_samples, s_from - 1e-9))  # samples ascend: first s >= s_from
     padded = np.concatenate([done_cells, [True]])
-    need = ~np.all(padded[cells], axis=1)
-    idx = np.flatnonzero(need & (s_samples >= s_from - 1e-9))
-    return float(s_samples[idx[0]]) if len(idx) else None
+    # the next undone sample is usually just ahead: scan in growing chunks
+    chunk = 16
+    while start < len(s_samples):
+        idx = np.flatnonzero(~np.all(padded[cells[start : start + chunk]], axis=1))
+        if len(idx):
+            return float(s_samples[start + idx[0]])
+        start += chunk
+        chunk *= 4
+    return None
 
 
 def tracking_seed(
@@ -326,36 +334,20 @@ def tracking_seed(
     distance to route points would reward snapping onto the lane at once, and a receding horizon
     that flies only the first step of such plans overshoots and weaves.
     """
-    refs = np.zeros((horizon, 2))
-    pn, pe = (float(v) for v in np.asarray(pos_ne_m, dtype=float)[:2])
-    psi = float(heading_rad)
-    s = s0
-    u = np.zeros(horizon)
-    h = step_m / substeps
     look = step_m if lookahead_m is None else lookahead_m
-    lim = dpsi_max / substeps
-    for n in range(horizon):
-        start_n, start_e, start_psi, turn = pn, pe, psi, 0.0
-        for _ in range(substeps):
-            s = route.project1(pn, pe, s - h, s + 2.0 * h)
-            cn, ce, _ = route.at1(s + look)
-            alpha = (math.atan2(ce - pe, cn - pn) - psi + math.pi) % (2.0 * math.pi) - math.pi
-            # pure pursuit: curvature 2 sin(alpha) / lookahead, flown for one substep
-            dpsi = min(max(2.0 * math.sin(alpha) * h / look, -lim), lim)
-            dn, de = _chord(psi, dpsi, h)
-            pn, pe = pn + dn, pe + de
-            psi += dpsi
-            turn += dpsi
-            s += h
-        u[n] = min(max(turn / dpsi_max, -1.0), 1.0)
-        dn, de = _chord(start_psi, float(u[n]) * dpsi_max, step_m)
-        pn, pe = start_n + dn, start_e + de
-        psi = start_psi + float(u[n]) * dpsi_max
-        refs[n] = (pn, pe)
-    return refs, u
-
-
-def _chord(psi: float, dpsi: float, length: float) -> tuple[float, float]:
-    half = 0.5 * dpsi
-    chord = length * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
-    return chord * math.cos(psi + half), chord * math.sin(psi + half)
+    sm, pn, pe, hd = route.arrays
+    return rollout(
+        sm,
+        pn,
+        pe,
+        hd,
+        float(s0),
+        float(pos_ne_m[0]),
+        float(pos_ne_m[1]),
+        float(heading_rad),
+        float(step_m),
+        int(horizon),
+        float(dpsi_max),
+        int(substeps),
+        float(look),
+    )

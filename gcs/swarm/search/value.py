@@ -5,7 +5,7 @@
   eating the uncovered region from its edges is preferred and fewer slivers are left.
 - Value-to-go: V(x) = max_b (R[b] - beta * |x - b|) over 4 km blocks b, R[b] the reward left
   in block b that the UAV may claim, beta the reward per metre of travel. Added at each plan's
-  end point (search_guidance decides which reward each UAV claims), it points the horizon at
+  end point (guidance.py decides which reward each UAV claims), it points the horizon at
   reward it cannot reach within p steps.
 """
 
@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import correlate
 
 from gcs.config.world import AreaConfig
 
@@ -24,16 +23,25 @@ Array = NDArray[np.float64]
 _BLOCK_CELLS = 8
 
 
+def _shift(di: int, dj: int) -> tuple[slice, slice]:
+    """The part of a grid that a shift by (di, dj) moves onto the grid."""
+    return slice(max(di, 0), min(di, 0) or None), slice(max(dj, 0), min(dj, 0) or None)
+
+
 def coverage_value(
     observed: NDArray[np.bool_], searchable: NDArray[np.bool_], area: AreaConfig, w_edge: float
 ) -> Array:
     """Per-cell coverage reward (in units of w_cov): 1 + w_edge * edge fraction if unobserved."""
-    done = (observed | ~searchable).reshape(area.cells_x, area.cells_y).astype(float)
-    kernel = np.ones((3, 3))
-    kernel[1, 1] = 0.0
-    # outside the map counts as "done": an edge of the area is an edge to sweep along
-    edge = correlate(done, kernel, mode="constant", cval=1.0) / 8.0
     todo = (~observed & searchable).reshape(area.cells_x, area.cells_y)
+    # neighbours not done, inside the map; outside counts as "done": an edge of the area is an
+    # edge to sweep along (counts of 0/1 values: exact in any order)
+    open_ = todo.astype(float)
+    n_open = np.zeros_like(open_)
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            if di or dj:
+                n_open[_shift(di, dj)] += open_[_shift(-di, -dj)]
+    edge = (8.0 - n_open) / 8.0
     return np.where(todo, 1.0 + w_edge * edge, 0.0).reshape(-1)
 
 
@@ -80,7 +88,8 @@ class BlockGrid:
 
     def block_sums(self, values: Array) -> Array:
         """Sum of a per-cell array within each block."""
-        return np.bincount(self.block_of_cell, weights=values, minlength=self.n_blocks)
+        out = np.bincount(self.block_of_cell, weights=values, minlength=self.n_blocks)
+        return out.astype(float, copy=False)
 
     def value_to_go(self, block_reward: Array, beta_per_m: float) -> Array:
         """V = max_b (R[b] - beta |x - b|) on block centres, upsampled to cells: (K, n_cells).
