@@ -153,8 +153,10 @@ class PlannerProcess(Generic[T]):
         self._outbox.put((call_id, method, args, kwargs))
         return await fut
 
-    async def ready(self, timeout_s: float = 60.0) -> None:
-        """Wait until the worker has imported everything and built the controller."""
+    async def ready(self, timeout_s: float = 300.0) -> None:
+        """Wait until the worker has imported everything and built the controller (which
+        compiles the numba kernels: seconds from numba's cache, minutes cold on a loaded
+        machine; none of it is mission time)."""
         await asyncio.wait_for(self._request(_PING, (), {}), timeout_s)
 
     def close(self) -> None:
