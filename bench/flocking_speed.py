@@ -8,7 +8,10 @@ of a lockstep run under the default optimizer, from the spawn into steady flight
 2. the compiled cost against the numpy reference (same plans to rounding): median wall each
    and the ratio, for N up to --reference-max;
 3. the safety variants of the cost at each N (continuous barrier off, 2 and 5 samples per
-   period): median step time relative to the default.
+   period): median step time relative to the default;
+4. the whole control step in the direct engine (controller bookkeeping, delay buffers and
+   the plan) at --engine-sizes UGVs over --engine-duration s from the feasible spawn: median
+   and p90 wall and CPU time.
 Wall times on a shared machine are noisy; CPU times and the ratios (same problems, same
 process, one after the other) are the numbers to compare.
 
@@ -26,10 +29,11 @@ import numpy as np
 
 from bench.flocking import Problem, collect_problems, scenario_for
 from gcs.config import Scenario, load_scenario
+from gcs.engines.direct_flocking import run_direct_flocking
 from gcs.swarm.flocking.leader import LeaderPath
 from gcs.swarm.flocking.rhc import RhcPlanner, shift_plan
 
-VARIANTS = {
+VARIANTS: dict[str, dict[str, object]] = {
     "default": {},
     "sampled barrier (continuous off)": {"continuous_barrier": False},
     "2 samples / period": {"samples_per_step": 2},
@@ -66,13 +70,23 @@ def solve_all(sc: Scenario, problems: list[Problem], seed: int) -> tuple[list, l
             return leader.state(t0 + np.asarray(t_rel))
 
         w0, c0 = time.perf_counter(), time.process_time()
-        warm = None if prev is None else shift_plan(prev, 1)
+        warm: np.ndarray | None = None if prev is None else shift_plan(prev, 1)
         res = planner.plan(p.pos, p.vel, lead, warm_start=warm)
         walls.append(time.perf_counter() - w0)
         cpus.append(time.process_time() - c0)
         prev = res.acc_ne_m_s2
         pairs.append(len(planner.build_cost(p.pos, p.vel, lead).pairs))
     return walls, cpus, pairs
+
+
+def engine_scenario(base: Scenario, n: int) -> Scenario:
+    """The base scenario with n UGVs at the paper's density, no UAVs, in the direct engine."""
+    radius = 40.0 * math.sqrt(n / 10)
+    return load_scenario(
+        base.name,
+        ["uav.count=0", 'uav.spawn={ kind = "random" }', f"ugv.count={n}",
+         f"ugv.spawn.radius_m={radius}"],
+    )  # fmt: skip
 
 
 def main() -> None:
@@ -84,6 +98,8 @@ def main() -> None:
     ap.add_argument("--reference-max", type=int, default=100, help="largest N for numpy")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--plot", default=None, help="save a log-log plot of step time vs N")
+    ap.add_argument("--engine-sizes", type=int, nargs="*", default=[500])
+    ap.add_argument("--engine-duration", type=float, default=20.0)
     args = ap.parse_args()
     base = load_scenario(args.scenario)
     print(f"CPU: {cpu_model()}; {args.steps} control steps per N, default optimizer\n")
@@ -122,6 +138,16 @@ def main() -> None:
     print("|---|---|---|")
     for n, name, ratio in var_rows:
         print(f"| {n} | {name} | {ratio:.2f} |")
+    if args.engine_sizes:
+        print("\n| N (direct engine) | wall median ms | wall p90 ms | CPU median ms | CPU p90 ms |")
+        print("|---|---|---|---|---|")
+    for n in args.engine_sizes:
+        run = run_direct_flocking(engine_scenario(base, n), seed=args.seed,
+                                  duration_s=args.engine_duration)  # fmt: skip
+        wall = np.asarray(run.series["control_step_ms"])
+        cpu = np.asarray(run.series["control_step_cpu_ms"])
+        print(f"| {n} | {np.median(wall):.1f} | {np.percentile(wall, 90):.1f} | "
+              f"{np.median(cpu):.1f} | {np.percentile(cpu, 90):.1f} |")  # fmt: skip
     if args.plot:
         import matplotlib
 

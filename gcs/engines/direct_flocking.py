@@ -168,7 +168,7 @@ def run_direct_flocking(
         fresh = _deliver(events, t, controller, inputs, row_of, centre_buffers)
         if step % control_every == 0 and len(controller.status):
             plan = controller.plan_ugvs(t)
-            recorder.record_control_step(t, plan.compute_s)
+            recorder.record_control_step(t, plan.compute_s, plan.compute_cpu_s)
             for k, uid in enumerate(plan.ids):
                 arr = links["cg"].arrival(t)
                 if arr is not None:

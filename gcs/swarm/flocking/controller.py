@@ -37,6 +37,7 @@ from gcs.config.vehicles import UavFleetConfig, UgvFleetConfig
 from gcs.domain.protocol import MAX_SEQUENCE_ELEMENTS
 from gcs.swarm.flocking.apf import ApfPlanner
 from gcs.swarm.flocking.delay_buffers import (
+    BufferMode,
     DownlinkDelayEstimator,
     FleetInputBuffer,
     StatusBuffer,
@@ -76,6 +77,7 @@ class UgvPlan:
     cost: float
     optimizer: str
     compute_s: float
+    compute_cpu_s: float = float("nan")  # process CPU time: wall time lies on a shared host
 
 
 @dataclass(frozen=True)
@@ -158,7 +160,7 @@ class FlockingController:
         it holds), and the optimization starts from the state predicted at now + m T, so the
         plan is consistent whether it arrives early or late (6.2.5).
         """
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.process_time()
         if status is not None:
             self.ingest(status)
         ids = None if status is None else np.asarray(status.ids, dtype=np.int64)
@@ -199,8 +201,8 @@ class FlockingController:
         self.delay.sent(self.plan_id, now_s)
         acc_by_ugv = np.ascontiguousarray(np.swapaxes(acc, 0, 1))  # (N, L, 2)
         available = now_s + self.delay.estimate_s()
-        for row in range(len(held.ids)):
-            replica.push(row, self.plan_id, now_s, dt, acc_by_ugv[row], available_s=available)
+        rows = np.arange(len(held.ids))
+        replica.push_rows(rows, self.plan_id, now_s, dt, acc_by_ugv, available_s=available)
         lp, lv = self.leader.state(now_s)
         if self.cfg.delay_compensation:
             centre = UgvCentre(pos.mean(axis=0), vel.mean(axis=0), float(t_start))
@@ -221,6 +223,7 @@ class FlockingController:
             cost=res.cost,
             optimizer=res.optimizer,
             compute_s=time.perf_counter() - started,
+            compute_cpu_s=time.process_time() - started_cpu,
         )
         self._last = plan
         self._last_start_s = t_start
@@ -284,7 +287,7 @@ class FlockingController:
         """The control center's model of the UGVs' input buffers, rebuilt if the fleet changed."""
         if self._replica is None or not np.array_equal(ids, self._replica_ids):
             old, old_ids = self._replica, self._replica_ids
-            mode = "timed" if self.cfg.delay_compensation else "first"
+            mode: BufferMode = "timed" if self.cfg.delay_compensation else "first"
             # Enough history to replay from the oldest stamp we may predict from.
             slots = 2 * self.cfg.n_tau + 4
             new = FleetInputBuffer(len(ids), slots, MAX_SEQUENCE_ELEMENTS, mode)

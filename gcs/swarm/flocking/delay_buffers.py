@@ -168,6 +168,43 @@ class FleetInputBuffer:
         self.available_s[row, slot] = available_s
         return True
 
+    def push_rows(
+        self,
+        rows: IntArray,
+        plan_id: int,
+        t0_s: float,
+        dt_s: float,
+        acc_ne_m_s2: Array,
+        available_s: float = -np.inf,
+    ) -> NDArray[np.bool_]:
+        """`push` of one plan to many vehicles at once (acc (R, L, 2), row r gets acc[r]):
+        the same rule per row, one pass instead of R calls (the replica at 500 UGVs)."""
+        rows = np.asarray(rows, dtype=np.int64)
+        acc = np.asarray(acc_ne_m_s2, dtype=float)
+        if acc.ndim != 3 or acc.shape[0] != len(rows) or acc.shape[2] != 2 or not (
+            1 <= acc.shape[1] <= self.max_length
+        ):
+            raise ValueError(
+                f"acc_ne_m_s2 must be (R={len(rows)}, L, 2) with 1 <= L <= {self.max_length}, "
+                f"got {acc.shape}"
+            )
+        if not (dt_s > 0.0 and np.isfinite(t0_s) and np.isfinite(acc).all()):
+            raise ValueError(f"bad sequence: t0_s={t0_s}, dt_s={dt_s} or non-finite acc")
+        if plan_id < 0:
+            return np.zeros(len(rows), dtype=bool)
+        ids = self.plan_id[rows]
+        slot = np.argmin(ids, axis=1)
+        current = ids[np.arange(len(rows)), slot]
+        ok = ~(ids == plan_id).any(axis=1) & ~((current >= 0) & (current > plan_id))
+        r, k = rows[ok], slot[ok]
+        self.plan_id[r, k] = plan_id
+        self.t0_s[r, k] = t0_s
+        self.dt_s[r, k] = dt_s
+        self.length[r, k] = acc.shape[1]
+        self.acc[r, k, : acc.shape[1]] = acc[ok]
+        self.available_s[r, k] = available_s
+        return ok
+
     def select(self, t_s: Array | float) -> tuple[Array, NDArray[np.bool_], IntArray, IntArray]:
         """Acceleration (N, 2), covered (N,), plan id (N,, -1 if none) and element index at t_s.
 

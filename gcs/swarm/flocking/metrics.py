@@ -143,6 +143,7 @@ class FlockingRecorder:
     samples: list[dict[str, Any]] = field(default_factory=list)
     control_t_s: list[float] = field(default_factory=list)
     control_ms: list[float] = field(default_factory=list)
+    control_cpu_ms: list[float] = field(default_factory=list)
 
     def record(
         self,
@@ -165,10 +166,13 @@ class FlockingRecorder:
         self.samples.append(sample)
         return sample
 
-    def record_control_step(self, t_s: float, compute_s: float) -> None:
-        """One planning step's wall-clock compute time."""
+    def record_control_step(
+        self, t_s: float, compute_s: float, compute_cpu_s: float = float("nan")
+    ) -> None:
+        """One planning step's wall-clock (and, where known, CPU) compute time."""
         self.control_t_s.append(float(t_s))
         self.control_ms.append(1000.0 * compute_s)
+        self.control_cpu_ms.append(1000.0 * compute_cpu_s)
 
     def series(self) -> dict[str, Any]:
         """Column-wise time series (lists), plus the control-step times on their own clock."""
@@ -178,6 +182,8 @@ class FlockingRecorder:
             out[k] = [s.get(k) for s in self.samples]
         out["control_t_s"] = list(self.control_t_s)
         out["control_step_ms"] = list(self.control_ms)
+        if np.isfinite(self.control_cpu_ms).any():  # only where the caller measured it
+            out["control_step_cpu_ms"] = list(self.control_cpu_ms)
         return out
 
     def summary(self) -> dict[str, Any]:

@@ -22,10 +22,11 @@ from numpy.typing import NDArray
 
 from gcs.config.flocking import FlockingConfig
 from gcs.swarm.flocking import kernels
-from gcs.swarm.flocking.cost import CostWeights, HorizonCost
+from gcs.swarm.flocking.cost import HorizonCost
 from gcs.swarm.flocking.pairs import candidate_pairs
 from gcs.swarm.flocking.potentials import PotentialParams
 from gcs.swarm.flocking.ugv_prediction import HorizonModel
+from gcs.swarm.flocking.weights import CostWeights
 from gcs.swarm.optim.projected_lbfgs import minimize_box
 from gcs.swarm.optim.pso import pso_minimize
 

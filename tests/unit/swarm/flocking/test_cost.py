@@ -7,10 +7,11 @@ import pytest
 
 from gcs.config.flocking import FlockingConfig
 from gcs.swarm.closest_approach import closest_approach
-from gcs.swarm.flocking.cost import CostWeights, HorizonCost, smooth_norm
+from gcs.swarm.flocking.cost import HorizonCost
 from gcs.swarm.flocking.pairs import candidate_pairs
 from gcs.swarm.flocking.potentials import PotentialParams
 from gcs.swarm.flocking.ugv_prediction import HorizonModel, step_double_integrator
+from gcs.swarm.flocking.weights import CostWeights, smooth_norm
 
 
 def _cost(

@@ -196,3 +196,19 @@ def test_centre_buffer_newest_stamp_wins_and_prediction() -> None:
     np.testing.assert_allclose(p, [4.0, 2.0])
     p, _ = buf.estimate(7.0, predict=False)
     np.testing.assert_allclose(p, [0.0, 0.0])
+
+
+def test_push_rows_equals_one_push_per_row() -> None:
+    rng = np.random.default_rng(0)
+    one, many = (FleetInputBuffer(6, 3, 8) for _ in range(2))
+    for plan_id in [1, 2, 2, 5, 3, 4, 7, 6, -1, 8]:
+        rows = rng.choice(6, size=4, replace=False)
+        acc = rng.normal(size=(4, int(rng.integers(1, 9)), 2))
+        t0 = float(plan_id)
+        expect = [one.push(int(r), plan_id, t0, 1.0, acc[k], 0.5 + t0) for k, r in enumerate(rows)]
+        got = many.push_rows(rows, plan_id, t0, 1.0, acc, 0.5 + t0)
+        assert got.tolist() == expect
+    for name in ("plan_id", "t0_s", "dt_s", "length", "acc", "available_s"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(many, name))
+    with pytest.raises(ValueError, match="acc_ne_m_s2"):
+        many.push_rows(np.arange(2), 9, 0.0, 1.0, np.zeros((3, 2, 2)))
