@@ -8,7 +8,7 @@ of a lockstep run under the default optimizer, from the spawn into steady flight
 2. the compiled cost against the numpy reference (same plans to rounding): median wall each
    and the ratio, for N up to --reference-max;
 3. the safety variants of the cost at each N (continuous barrier off, 2 and 5 samples per
-   period): median step time relative to the default;
+   period): median step CPU time relative to the default;
 4. the whole control step in the direct engine (controller bookkeeping, delay buffers and
    the plan) at --engine-sizes UGVs over --engine-duration s from the feasible spawn: median
    and p90 wall and CPU time.
@@ -109,32 +109,34 @@ def main() -> None:
         problems = collect_problems(sc, args.steps, args.seed)
         walls, cpus, pairs = solve_all(sc, problems, args.seed)
         rows.append((n, np.median(walls), np.percentile(walls, 90), np.median(cpus), pairs))
-        base_med = np.median(walls)
+        base_cpu = np.median(cpus)
         for name, upd in VARIANTS.items():
             if upd:
-                w, _, _ = solve_all(with_flocking(sc, **upd), problems, args.seed)
-                var_rows.append((n, name, np.median(w) / base_med))
+                _, c, _ = solve_all(with_flocking(sc, **upd), problems, args.seed)
+                var_rows.append((n, name, np.median(c) / base_cpu))
         if n <= args.reference_max:
             w_ref, c_ref, _ = solve_all(with_flocking(sc, cost_kernel="numpy"), problems, args.seed)
             w_fast, c_fast, _ = solve_all(sc, problems, args.seed)
             ref_rows.append((n, np.median(w_fast), np.median(w_ref), np.median(c_fast),
                              np.median(c_ref)))  # fmt: skip
-    print("| N | median ms | p90 ms | CPU median ms | pairs (median) | slope vs previous N |")
+    print("| N | median ms | p90 ms | CPU median ms | pairs (median) | CPU slope vs previous N |")
     print("|---|---|---|---|---|---|")
     for k, (n, med, p90, cpu, pairs) in enumerate(rows):
-        slope = (
-            "" if k == 0 else f"{math.log(med / rows[k - 1][1]) / math.log(n / rows[k - 1][0]):.2f}"
-        )
+        slope = ""
+        if k:
+            slope = f"{math.log(cpu / rows[k - 1][3]) / math.log(n / rows[k - 1][0]):.2f}"
         print(f"| {n} | {1e3 * med:.2f} | {1e3 * p90:.2f} | {1e3 * cpu:.2f} | "
               f"{int(np.median(pairs))} | {slope} |")  # fmt: skip
     if len(rows) >= 2:
-        fit = np.polyfit(np.log([r[0] for r in rows]), np.log([r[1] for r in rows]), 1)[0]
-        print(f"\nlog-log fit over all N: step time ~ N^{fit:.2f}")
+        log_n = np.log([r[0] for r in rows])
+        fit_cpu = np.polyfit(log_n, np.log([r[3] for r in rows]), 1)[0]
+        fit_wall = np.polyfit(log_n, np.log([r[1] for r in rows]), 1)[0]
+        print(f"\nlog-log fit over all N: CPU time ~ N^{fit_cpu:.2f}, wall ~ N^{fit_wall:.2f}")
     print("\n| N | compiled median ms | numpy reference median ms | ratio (wall) | ratio (CPU) |")
     print("|---|---|---|---|---|")
     for n, wf, wr, cf, cr in ref_rows:
         print(f"| {n} | {1e3 * wf:.2f} | {1e3 * wr:.2f} | {wr / wf:.1f}x | {cr / cf:.1f}x |")
-    print("\n| N | variant | step time / default |")
+    print("\n| N | variant | step CPU time / default |")
     print("|---|---|---|")
     for n, name, ratio in var_rows:
         print(f"| {n} | {name} | {ratio:.2f} |")

@@ -37,6 +37,8 @@ def test_paper_scenario_two_hours_finds_all_targets_safely(tmp_path) -> None:  #
     assert all(v is not None for v in s["target_first_detection_s"].values())
     assert s["threat_violations"] == 0
     assert s["false_detections"] == 0
+    # no two UAVs within 150 m horizontally and 100 m vertically at any physics step
+    assert s["safety_uav_losses"] == 0 and s["safety_samples"] == round(7200 * 2.0) + 1
     assert {"1800", "3600", "7200"} <= set(s["coverage_fraction"])
     assert s["coverage_fraction"]["7200"] > 0.95
     assert run.controller is not None
