@@ -322,8 +322,6 @@ def evaluate(
 
 def warm_up() -> None:
     """Compile (or load from the cache) before the first control step."""
-    from gcs.swarm.closest_approach import closest_approach  # noqa: F401 (same module tree)
-
     acc = np.zeros((1, 1, 2, 2))
     free = np.zeros((2, 2, 2))
     free[:, 1, 0] = 5.0

@@ -28,6 +28,7 @@ from gcs.swarm.flocking.potentials import PotentialParams
 from gcs.swarm.flocking.ugv_prediction import HorizonModel
 from gcs.swarm.flocking.weights import CostWeights
 from gcs.swarm.optim.projected_lbfgs import minimize_box
+from gcs.swarm.optim.projected_lbfgs import warm_up as lbfgs_warm_up
 from gcs.swarm.optim.pso import pso_minimize
 
 Array = NDArray[np.float64]
@@ -69,6 +70,7 @@ class RhcPlanner:
         self.rng = np.random.default_rng(seed)
         if cfg.cost_kernel == "numba":
             kernels.warm_up()  # compile (or load the cache) now, not on mission time
+        lbfgs_warm_up()
 
     def build_cost(
         self, pos_ne_m: Array, vel_ne_m_s: Array, leader: LeaderPrediction

@@ -165,3 +165,9 @@ def _two_loop(g: Array, s_hist: list[Array], y_hist: list[Array]) -> Array:
         b = rho * float(y @ q)
         q += (a - b) * s
     return -q
+
+
+def warm_up() -> None:
+    """Compile `_direction` (or load it from the cache) before it is needed on mission time."""
+    one = np.ones(2)
+    _direction(np.zeros(2), one, -one, one, np.zeros((1, 2)), np.zeros((1, 2)), 0)
