@@ -168,6 +168,7 @@ class FlockingController:
         if len(held.ids) == 0:
             raise ValueError("plan_ugvs needs at least one UGV status")
         replica = self._replica_for(held.ids)
+        replica.reestimate_availability(self.delay.estimate_s())
         dt = self.cfg.period_s
         committed_list: list[Array] = []
         for k in range(self.lead_steps()):

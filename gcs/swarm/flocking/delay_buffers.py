@@ -181,8 +181,11 @@ class FleetInputBuffer:
         the same rule per row, one pass instead of R calls (the replica at 500 UGVs)."""
         rows = np.asarray(rows, dtype=np.int64)
         acc = np.asarray(acc_ne_m_s2, dtype=float)
-        if acc.ndim != 3 or acc.shape[0] != len(rows) or acc.shape[2] != 2 or not (
-            1 <= acc.shape[1] <= self.max_length
+        if (
+            acc.ndim != 3
+            or acc.shape[0] != len(rows)
+            or acc.shape[2] != 2
+            or not (1 <= acc.shape[1] <= self.max_length)
         ):
             raise ValueError(
                 f"acc_ne_m_s2 must be (R={len(rows)}, L, 2) with 1 <= L <= {self.max_length}, "
@@ -204,6 +207,14 @@ class FleetInputBuffer:
         self.acc[r, k, : acc.shape[1]] = acc[ok]
         self.available_s[r, k] = available_s
         return ok
+
+    def reestimate_availability(self, delay_s: float) -> None:
+        """Every held plan reaches its vehicle delay_s after it was sent (its t0): the control
+        center's replica re-dates the plans it sent under an older estimate (before the first
+        measurement it assumes the design maximum, and a replica left on that assumption
+        predicts rovers braking that are already executing their plans)."""
+        held = self.plan_id >= 0
+        self.available_s[held] = self.t0_s[held] + delay_s
 
     def select(self, t_s: Array | float) -> tuple[Array, NDArray[np.bool_], IntArray, IntArray]:
         """Acceleration (N, 2), covered (N,), plan id (N,, -1 if none) and element index at t_s.

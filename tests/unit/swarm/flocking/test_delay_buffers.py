@@ -212,3 +212,18 @@ def test_push_rows_equals_one_push_per_row() -> None:
         np.testing.assert_array_equal(getattr(one, name), getattr(many, name))
     with pytest.raises(ValueError, match="acc_ne_m_s2"):
         many.push_rows(np.arange(2), 9, 0.0, 1.0, np.zeros((3, 2, 2)))
+
+
+def test_the_replica_re_dates_plans_sent_under_an_older_delay_estimate() -> None:
+    """Plans sent before the first measurement were dated with the assumed 3 s; once 1 s is
+    measured the replica must take them as held 1 s after sending, as the rovers do."""
+    buf = FleetInputBuffer(2, 4, 8)
+    for k in range(3):
+        buf.push_rows(np.arange(2), k + 1, float(k), 1.0, np.ones((2, 5, 2)), float(k) + 3.0)
+    _, covered, _, _ = buf.select(1.5)
+    assert not covered.any()  # the assumed 3 s: nothing held yet at 1.5 s
+    buf.reestimate_availability(1.0)
+    _, covered, plan, _ = buf.select(1.5)
+    assert covered.all() and (plan == 1).all()  # plan 1 (sent at 0) is held from 1 s
+    np.testing.assert_allclose(buf.available_s[0, :3], [1.0, 2.0, 3.0])
+    assert np.isneginf(buf.available_s[0, 3])  # the empty slot stays empty
