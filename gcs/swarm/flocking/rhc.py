@@ -22,11 +22,13 @@ from numpy.typing import NDArray
 
 from gcs.config.flocking import FlockingConfig
 from gcs.swarm.flocking import kernels
-from gcs.swarm.flocking.cost import CostWeights, HorizonCost
+from gcs.swarm.flocking.cost import HorizonCost
 from gcs.swarm.flocking.pairs import candidate_pairs
 from gcs.swarm.flocking.potentials import PotentialParams
 from gcs.swarm.flocking.ugv_prediction import HorizonModel
+from gcs.swarm.flocking.weights import CostWeights
 from gcs.swarm.optim.projected_lbfgs import minimize_box
+from gcs.swarm.optim.projected_lbfgs import warm_up as lbfgs_warm_up
 from gcs.swarm.optim.pso import pso_minimize
 
 Array = NDArray[np.float64]
@@ -68,6 +70,7 @@ class RhcPlanner:
         self.rng = np.random.default_rng(seed)
         if cfg.cost_kernel == "numba":
             kernels.warm_up()  # compile (or load the cache) now, not on mission time
+        lbfgs_warm_up()
 
     def build_cost(
         self, pos_ne_m: Array, vel_ne_m_s: Array, leader: LeaderPrediction
