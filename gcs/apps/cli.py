@@ -1,4 +1,4 @@
-"""`swarmgcs` command line: one entry point, one subcommand per job (DESIGN.md section 5).
+"""`swarmgcs` command line: one entry point, one subcommand per job.
 
 Subcommand modules are imported lazily so `swarmgcs sim` never pays for FastAPI or viser.
 Any ScenarioError ends the process with one line on stderr and exit code 2.

@@ -1,6 +1,6 @@
 """Section 6.2 mission parameters: UGV flocking by RHC, the virtual leader, UAV guidance.
 
-Defaults are section 6.2.4's values, except where DESIGN.md section 6 records an erratum
+Defaults are section 6.2.4's values, except where the README's errata record a deviation
 (epsilon > 0 instead of the degenerate xi = 0). Fields the chapter does not give (cost weights,
 smoothing scales, APF gains, guidance gains) were chosen by measurement with the direct engine;
 `bench/flocking_compare.py` reproduces the numbers behind each choice.
@@ -50,7 +50,7 @@ class MemeticConfig(StrictModel):
 
 
 class ApfConfig(StrictModel):
-    """Olfati-Saber algorithm 2 gains (the chapter gives none, DESIGN.md section 6).
+    """Olfati-Saber algorithm 2 gains (the chapter gives none; README errata).
 
     u_i = potential_gain sum phi_alpha n_ij + consensus_gain sum a_ij (v_j - v_i)
           - c1 sigma_1(r_i - r_vl) - c2 (v_i - v_vl) - barrier_gain grad(barrier).

@@ -120,7 +120,7 @@ class UavAirframe(StrictModel):
     """3-DOF point mass (6.2) with drag (6.27) and the autopilot gains of (6.23).
 
     Defaults: section 6.2.4. The chapter gives W and T_max in kilograms-force; we carry the
-    mass in kg and compute W = m g in newtons (erratum noted in DESIGN.md section 6).
+    mass in kg and compute W = m g in newtons (README errata).
     """
 
     mass_kg: float = Field(14400.0, gt=0.0)

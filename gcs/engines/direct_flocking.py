@@ -46,7 +46,7 @@ TRACK_HZ = 1.0
 
 @dataclass(frozen=True)
 class FlockingRun:
-    """What a direct run produces: the DESIGN.md section 5 summary and the time series."""
+    """What a direct run produces: the results.json summary and the time series."""
 
     scenario: Scenario
     seed: int

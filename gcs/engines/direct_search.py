@@ -43,7 +43,7 @@ SAMPLE_PERIOD_S = 10.0
 
 @dataclass(frozen=True)
 class SearchRun:
-    """A direct run's DESIGN.md section 5 summary, time series and a few diagnostics."""
+    """A direct run's results.json summary, time series and a few diagnostics."""
 
     scenario: Scenario
     seed: int

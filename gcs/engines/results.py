@@ -1,4 +1,4 @@
-"""`DIR/results.json`: the one results format both engines write (DESIGN.md section 5)."""
+"""`DIR/results.json`: the one results format both engines write."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """From one run's summary to a flat row of scalars, and what each key means for the tables.
 
-A run is a black box that returns the DESIGN.md section 5 summary (nested: coverage_fraction is
+A run is a black box that returns the results.json summary (nested: coverage_fraction is
 an object of seconds -> fraction). Sweeps need flat columns, so nested keys are joined with dots
 (coverage_fraction.1800). Two derived keys make the chapter's comparisons readable without
 post-processing: targets_found_at.T (targets first detected by each coverage checkpoint T) and
@@ -90,7 +90,7 @@ def targets_found_at(
     checkpoints_s: Iterable[float],
     duration_s: float = math.inf,
 ) -> dict[str, int | None]:
-    """Targets first detected at or before each checkpoint (issue 4's found at 30/60/120 min);
+    """Targets first detected at or before each checkpoint (found at 30/60/120 min);
     None past the mission's end, like coverage_fraction."""
     times = [float(t) for t in first_detection_s.values() if t is not None]
     return {

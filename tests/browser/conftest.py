@@ -1,6 +1,6 @@
 """One headless Chromium per test session (Debian's /usr/bin/chromium, driven by playwright).
 
-Flags from DESIGN.md section 4: software WebGL (SwiftShader) and no background traffic.
+Flags: software WebGL (SwiftShader) and no background traffic.
 Never `playwright install`: the browser is the distribution's.
 """
 

@@ -1,7 +1,7 @@
 """`swarmgcs run ... --engine mavlink` on both paper scenarios, through the command line.
 
-Issue 6: the results files (results.json with DESIGN.md section 5's keys, PNG figures).
-Issue 4: the search of section 6.3.3 over MAVLink finds all five targets of Table 6.2 with no
+The results files (results.json with its summary keys, PNG figures).
+The search of section 6.3.3 over MAVLink finds all five targets of Table 6.2 with no
 threat-zone violation, and its coverage never beats physics (4 UAVs x 2 km swath x 0.1 km/s
 = 0.8 km^2/s). Time-scaled at 40: every timeout is simulated time, so the offboard, GCS-loss
 and liveness timeouts are raised to a few hundred milliseconds of wall clock (at x40 the

@@ -1,4 +1,4 @@
-"""The paper scenario over MAVLink (issue 3's acceptance), and agreement with the direct engine.
+"""The paper scenario over MAVLink (flocking acceptance), and agreement with the direct engine.
 
 One MAVLink run of section 6.2.4's scenario (130 s, including the 90-degree leader turn at
 60-120 s; time_scale 2.5) is checked against the issue's numbers: converged through the turn;

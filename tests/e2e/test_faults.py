@@ -85,7 +85,7 @@ async def test_lossy_delayed_network_mission_completes(tmp_path: Path) -> None:
 
 
 async def test_search_uav_dies_the_rest_replan_and_it_rejoins(tmp_path: Path) -> None:
-    """Issue 7: a UAV dies mid-search; the other three re-partition the area and keep
+    """A UAV dies mid-search; the other three re-partition the area and keep
     searching; when it returns it is planned for again and flies its share."""
     overrides = [
         *X40,

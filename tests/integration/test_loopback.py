@@ -1,6 +1,6 @@
 """Loopback: the paper's fleet in its own process, the control center in this one, real UDP.
 
-Issue 2's proof: discovery within 3 s of simulated time, telemetry at the requested rates,
+The link's proof: discovery within 3 s of simulated time, telemetry at the requested rates,
 arming, velocity setpoints producing the motion the dynamics allow, and lost/found when the
 fleet process dies and comes back.
 """

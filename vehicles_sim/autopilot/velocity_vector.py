@@ -1,6 +1,6 @@
 """Velocity-vector autopilot (6.23-6.26): (v_c, gamma_c, chi_c) -> thrust, load factor, bank.
 
-Errata (DESIGN.md section 6), implementing the chapter's intent:
+Errata (README), implementing the chapter's intent:
 - (6.23) is read as the *state* tracking the command: v_dot = omega_v (v_c - v),
   gamma_dot = omega_gamma (gamma_c - gamma), chi_dot = omega_chi (chi_c - chi), with gamma the
   flight-path angle and mu the bank angle; the angle rates are limited to gamma_rate_max /

@@ -5,7 +5,7 @@ Olfati-Saber (2006) algorithm 2 with a virtual leader gamma:
           - c1 sigma_1(r_i - r_gamma) - c2 (v_i - v_gamma)
 with n_ij = sigma_eps(r_j - r_i) and sigma_1(z) = z / sqrt(1 + ||z||^2).
 
-Erratum (DESIGN.md section 6): the chapter gives no gains, and the literal linear navigation
+Erratum (README errata): the chapter gives no gains, and the literal linear navigation
 term -c1 (r_i - r_gamma) pulls every agent onto the leader and collapses the flock, so the
 bounded sigma_1 feedback of Olfati-Saber is used. Like the RHC it runs in the control center at
 the control period (zero-order hold of delta), adds the same barrier below the safety distance

@@ -6,15 +6,15 @@ agents; pairwise terms run over a pruned candidate-pair list (pairs.py) so the c
 near-linear in N. This numpy implementation is the reference; `kernels.py` compiles the same
 arithmetic and the tests hold the two to each other.
 
-Errata (DESIGN.md section 6):
+Errata (README, where the chapter is wrong or silent):
 - 6.17 is the control *vector*, not a cost; the potential cost is V = 1/2 sum_i sum_j psi_alpha
   = sum over pairs of psi_alpha(||r_i - r_j||_sigma) (6.13, 6.16).
 - 6.18/6.20 use plain norms, which are not differentiable at 0 and bound the pull toward the
   leader. Each norm term is q_s(e) = s (sqrt(s^2 + |e|^2) - s) (pseudo-Huber: s|e| far away, the
   chapter's norm; |e|^2 / 2 near 0) or, with s = None, |e|^2 / 2. A squared per-agent pull
   squeezes the lattice onto the leader and a bounded one leaves the centroid metres behind
-  (DESIGN.md: 2-9 m), so an optional term N w |centroid - leader|^2 / 2 pulls the flock as a
-  whole (the same force on every agent, no internal stress).
+  (2-9 m in our first prototype), so an optional term N w |centroid - leader|^2 / 2 pulls the
+  flock as a whole (the same force on every agent, no internal stress).
 - 6.6's bounds become penalties: speed above speed_max, acceleration norm above accel_max
   (the box bounds per component are enforced by the optimizers).
 - psi_alpha is bounded at contact: a barrier (safety/r - 1)^2 below the safety distance.

@@ -1,4 +1,4 @@
-"""Flocking mission metrics (DESIGN.md section 5, issue 3), per time step and summarized.
+"""Flocking mission metrics, per time step and summarized.
 
 "Converged" at a sample: mean neighbour distance error <= 0.1 d, mean velocity mismatch to the
 leader <= 1 m/s, one connected component, centroid-to-leader distance <= 10 m and no UGV pair
@@ -187,7 +187,7 @@ class FlockingRecorder:
         return out
 
     def summary(self) -> dict[str, Any]:
-        """The DESIGN.md section 5 flocking keys."""
+        """The results.json flocking keys."""
         if not self.samples:
             raise ValueError("no samples recorded")
         t = np.array([s["t_s"] for s in self.samples])

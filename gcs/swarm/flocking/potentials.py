@@ -2,7 +2,7 @@
 
 Every function takes arrays of any leading shape; vectors have the coordinate on the last axis.
 
-Errata (DESIGN.md section 6):
+Errata (README, where the chapter is wrong or silent):
 - 6.11 with xi = 0 is 0/0: the sigma-norm needs epsilon > 0 (Olfati-Saber 2006 uses 0.1).
 - 6.14 mixes a Euclidean distance with a sigma-norm and says "when ||r_i - r_j|| >= R": we use
   phi_alpha(z) = rho_h(z / r_alpha) phi(z - d_alpha), z the sigma-norm distance, r_alpha =

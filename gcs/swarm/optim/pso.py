@@ -1,6 +1,6 @@
 """Particle swarm optimization (6.5) on any box-bounded objective, vectorized over particles.
 
-Erratum (DESIGN.md section 6): 6.5 is printed in constriction form (chi multiplies the whole
+Erratum (README errata): 6.5 is printed in constriction form (chi multiplies the whole
 update) while section 6.2.4 gives inertia-weight parameters (w from 1.2 to 0.1). We implement
 the inertia-weight form the parameters belong to:
     V <- w(t) V + c1 r1 (P_i - X) + c2 r2 (P_g - X),  |V| <= vp_max per coordinate,

@@ -1,4 +1,4 @@
-"""Velocity-vector autopilot (6.23-6.26 with the DESIGN.md errata): inversion, limits, tracking."""
+"""Velocity-vector autopilot (6.23-6.26 with the README's errata): inversion, limits, tracking."""
 
 from __future__ import annotations
 
