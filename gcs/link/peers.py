@@ -3,7 +3,8 @@
 pymavlink's MAVLink object holds parse state, sequence numbers and signing state, so sharing
 one across senders would interleave their byte streams; one per address is the clean shape
 (docs/architecture.md, MAVLink contract). A datagram that is exactly one frame (the normal
-case) is decoded in one call; anything else goes through the streaming parser. Nothing here ever raises on bad input.
+case) is decoded in one call; anything else goes through the streaming parser. Nothing here
+ever raises on bad input.
 """
 
 from __future__ import annotations
