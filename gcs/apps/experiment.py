@@ -1,9 +1,11 @@
 """`swarmgcs experiment`: Monte Carlo sweeps of direct-engine runs on Dask distributed.
 
     swarmgcs experiment SCENARIO --runs N [--vary key=v1,v2 ...] [--set key=value ...]
-                        [--scheduler tcp://HOST:PORT] [--workers N] --out DIR
+                        [--seeds tuning|evaluation] [--scheduler tcp://HOST:PORT]
+                        [--workers N] --out DIR
     swarmgcs experiment flocking_vs_apf --out DIR          # config/experiments/NAME.toml
     swarmgcs experiment path/to/definition.toml --runs 5 --out DIR
+    swarmgcs report DIR                                    # DIR/report.html
 
 The sweep itself is gcs.experiments.sweep; the exit code is 1 when any run failed, 2 for bad
 input.
@@ -62,7 +64,21 @@ def add_experiment_arguments(p: argparse.ArgumentParser) -> None:
         dest="overrides",
         help="a fixed scenario override for every run (repeatable)",
     )
-    p.add_argument("--seed", type=int, default=None, help="base seed (default: the scenario's)")
+    p.add_argument(
+        "--seeds",
+        choices=("tuning", "evaluation", "base"),
+        default=None,
+        help="seed split (docs/evaluation.md; default: the definition's, else tuning)",
+    )
+    p.add_argument(
+        "--seed", type=int, default=None, help="base seed of the 'base' split (ad-hoc sweeps)"
+    )
+    p.add_argument(
+        "--keep",
+        choices=("none", "first", "all"),
+        default=None,
+        help="runs that keep results.json for the report's figures (default: the definition's)",
+    )
     p.add_argument(
         "--duration",
         type=float,
@@ -103,9 +119,18 @@ def run_experiment(args: argparse.Namespace) -> int:
     setup_logging(args.log_level)
     metrics = [m.strip() for m in (args.metrics or "").split(",") if m.strip()]
     spec = resolve_spec(
-        args.target, args.runs, args.vary, args.overrides, args.seed, args.duration, metrics
+        args.target,
+        args.runs,
+        args.vary,
+        args.overrides,
+        args.seed,
+        args.duration,
+        metrics,
+        args.seeds,
     )
-    plan = plan_sweep(spec)
+    if args.keep is not None:
+        spec = spec.model_copy(update={"keep_results": args.keep})
+    plan = plan_sweep(spec, out_dir=args.out)
     print(
         f"{spec.name}: {len(plan.configurations)} configuration(s) x {spec.runs} seed(s) = "
         f"{len(plan.tasks)} runs of {plan.scenario_path.stem}",
@@ -117,7 +142,7 @@ def run_experiment(args: argparse.Namespace) -> int:
     )
     for f in outcome.files.values():
         print(f"wrote {f}")
-    md = markdown_summary(plan, outcome.summaries, outcome.records)
+    md = markdown_summary(plan, outcome.summaries, outcome.records, outcome.diffs)
     print(md.split("\n## ", 1)[0].rstrip())
     if outcome.failed:
         print(

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -26,6 +27,7 @@ from numpy.typing import NDArray
 from gcs.config.scenario import Scenario
 from gcs.engines.direct_flocking import initial_states
 from gcs.engines.results import write_results
+from gcs.engines.search_snapshots import MapSnapshots
 from gcs.swarm.search.controller import SearchController, UavSearchState
 from gcs.swarm.search.metrics import SearchMetrics
 from gcs.swarm.search.track_plan import TrackPlan, track_velocity_command
@@ -75,8 +77,13 @@ def run_direct_search(
     duration_s: float | None = None,
     physics_hz: float = 2.0,
     flight: Literal["3dof", "kinematic"] = "3dof",
+    snapshots_s: Sequence[float] = (),
 ) -> SearchRun:
-    """Fly the search mission in lockstep and score it (deterministic for a seed)."""
+    """Fly the search mission in lockstep and score it (deterministic for a seed).
+
+    snapshots_s: mission times at which the control center's maps (p, chi, hormone) are
+    copied into series["map_snapshots"] (figure 6.16), at the first sample at or after each.
+    """
     if scenario.search is None or scenario.world is None:
         raise ValueError(f"scenario {scenario.name!r} needs [search] and [world] sections")
     if scenario.uav.count < 1:
@@ -104,6 +111,7 @@ def run_direct_search(
     detections_total = 0
     track_t: list[float] = []
     track_pos: list[list[list[float]]] = []
+    snapshots = MapSnapshots(snapshots_s)
     for step in range(n_steps + 1):
         t = step * dt
         flying = t < endurance_s
@@ -121,6 +129,7 @@ def run_direct_search(
             metrics.sample(t, ctrl.entropy_bits())
             track_t.append(t)
             track_pos.append(state[:, NORTH : DOWN + 1].round(1).tolist())
+            snapshots.maybe_take(t, ctrl)
             next_sample += SAMPLE_PERIOD_S
         if step == n_steps:
             break
@@ -163,6 +172,8 @@ def run_direct_search(
     summary = metrics.summary(path_m, ctrl.decision_ms)
     series: dict[str, Any] = dict(metrics.series)
     series["tracks"] = {"t_s": track_t, "uav_ids": ids, "uav_pos_ned_m": track_pos}
+    if snapshots.taken:
+        series["map_snapshots"] = snapshots.taken
     extra = {
         "t_95_coverage_s": metrics.time_to_coverage(0.95),
         "planner": scfg.planner,

@@ -27,8 +27,16 @@ from gcs.services.runtime import GcsRuntime, RuntimeOptions
 log = logging.getLogger("swarmgcs.run")
 
 
-def run_direct(scenario: Scenario) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
-    """(summary, series, extra) of an in-process lockstep run."""
+def run_direct(
+    scenario: Scenario, flight: str = "3dof", snapshots_s: Sequence[float] = ()
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """(summary, series, extra) of an in-process lockstep run.
+
+    flight ("3dof" or "kinematic") and snapshots_s (search-map snapshot times) apply to the
+    search mission; the flocking engine always flies the 3-DOF model.
+    """
+    if flight not in ("3dof", "kinematic"):
+        raise ValueError(f"flight: expected '3dof' or 'kinematic', got {flight!r}")
     if scenario.mission == "flocking":
         from gcs.engines.direct_flocking import run_direct_flocking
 
@@ -37,7 +45,12 @@ def run_direct(scenario: Scenario) -> tuple[dict[str, Any], dict[str, Any], dict
     if scenario.mission == "search":
         from gcs.engines.direct_search import run_direct_search
 
-        sr = run_direct_search(scenario, seed=scenario.seed)
+        sr = run_direct_search(
+            scenario,
+            seed=scenario.seed,
+            flight=flight,  # type: ignore[arg-type]
+            snapshots_s=snapshots_s,
+        )
         return sr.summary, sr.series, dict(sr.extra)
     raise ValueError(
         f"the direct engine runs flocking or search missions, not {scenario.mission!r}"

@@ -49,9 +49,18 @@ def default_workers() -> int:
 
 @contextlib.contextmanager
 def dask_client(
-    scheduler: str | None = None, n_workers: int | None = None, dashboard: bool = False
+    scheduler: str | None = None,
+    n_workers: int | None = None,
+    dashboard: bool = False,
+    children: bool = False,
 ) -> Iterator[tuple[Client, ClusterInfo]]:
-    """A connected Client and what it is connected to; a local cluster is closed after."""
+    """A connected Client and what it is connected to; a local cluster is closed after.
+
+    children: the runs start processes of their own (a MAVLink run's planner process), which
+    a daemonic worker process may not: the LocalCluster's workers are then not daemons (a
+    remote cluster's workers need the same, `distributed.worker.daemon: false`).
+    """
+    import dask
     from dask.distributed import Client, LocalCluster
 
     # distributed logs every connection at INFO; keep it to warnings unless debugging.
@@ -67,6 +76,8 @@ def dask_client(
             yield client, ClusterInfo(scheduler, "remote", len(info.get("workers", {})), dash)
             return
         workers = n_workers or default_workers()
+        if children:
+            stack.enter_context(dask.config.set({"distributed.worker.daemon": False}))
         cluster = stack.enter_context(
             LocalCluster(
                 n_workers=workers,

@@ -46,6 +46,19 @@ HEADLINE_METRICS: dict[str, tuple[str, ...]] = {
         "decision_ms_median",
     ),
 }
+# Time series kept per run (decimated to CURVE_POINTS) for the interval bands across runs.
+CURVE_KEYS: dict[str, tuple[str, ...]] = {
+    "flocking": (
+        "leader_following_error_m",
+        "neighbor_error_mean_m",
+        "velocity_mismatch_m_s",
+        "min_ugv_pair_distance_m",
+        "uav_center_distance_m",
+    ),
+    "search": ("coverage_fraction", "targets_found", "false_detections", "entropy_bits"),
+}
+CURVE_POINTS = 241
+
 MISSION_KEYS: dict[str, tuple[str, ...]] = {
     "flocking": FLOCKING_SUMMARY_KEYS,
     "search": SEARCH_SUMMARY_KEYS + DERIVED_KEYS,
@@ -119,6 +132,24 @@ def run_metrics(
         if extra and key in extra and not isinstance(extra[key], (Mapping, list, tuple)):
             row[key] = scalar(extra[key])
     return row
+
+
+def run_curves(series: Mapping[str, Any], mission: str) -> dict[str, list[float | None]]:
+    """The mission's curve keys on a common grid of at most CURVE_POINTS samples ("t_s" plus
+    each key present), taken as every k-th sample so values stay the run's own."""
+    t = series.get("t_s")
+    if not isinstance(t, list) or not t:
+        return {}
+    step = max(1, math.ceil(len(t) / CURVE_POINTS))
+    idx = list(range(0, len(t), step))
+    if idx[-1] != len(t) - 1:
+        idx.append(len(t) - 1)
+    out: dict[str, list[float | None]] = {"t_s": [float(t[i]) for i in idx]}
+    for key in CURVE_KEYS.get(mission, ()):
+        col = series.get(key)
+        if isinstance(col, list) and len(col) == len(t):
+            out[key] = [scalar(col[i]) for i in idx]  # type: ignore[misc]
+    return out
 
 
 def root(key: str) -> str:

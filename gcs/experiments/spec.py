@@ -13,16 +13,43 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from gcs.config import ScenarioError
 from gcs.config.loader import parse_override, read_toml, resolve_scenario_path
+from gcs.experiments.seeds import SeedSplit
 from gcs.resources import experiment_dir as shipped_experiments
 
 EXPERIMENT_DIR = shipped_experiments()
 DEFAULT_RUNS = 20
+# Keys under this prefix are options of the run engine, not scenario keys (vary or factor them
+# like scenario keys: engine.flight = ["3dof", "kinematic"]).
+ENGINE_KEYS = {"engine.flight": ("3dof", "kinematic")}
+
+
+class Level(BaseModel):
+    """One level of a factor: a name for tables and the overrides it applies together."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(min_length=1)
+    set: dict[str, Any] = {}
+
+    @field_validator("set", mode="before")
+    @classmethod
+    def _dotted(cls, value: Any) -> Any:
+        return _flatten_tables(value) if isinstance(value, Mapping) else value
+
+    @field_validator("set")
+    @classmethod
+    def _keys(cls, values: dict[str, Any]) -> dict[str, Any]:
+        for key, value in values.items():
+            _check_key(key)
+            _check_engine_value(key, value)
+            toml_value(value)
+        return values
 
 
 class ExperimentSpec(BaseModel):
@@ -37,6 +64,21 @@ class ExperimentSpec(BaseModel):
       merged key by key, never replacing the scenario's whole table.
     - metrics: headline summary keys for the Markdown table and the plots (a key with
       sub-keys, e.g. coverage_fraction, stands for all of them); empty = the mission's defaults.
+    - seeds: which split the run seeds come from (gcs.experiments.seeds): "evaluation" for
+      every number that is reported, "tuning" while choosing parameters, "base" = derived
+      from `seed` (ad-hoc sweeps).
+    - factors: name -> levels, each level a named set of overrides applied together (e.g. a
+      delay pattern setting every link direction); crossed with each other and with `vary`
+      (factors first, in order, then the vary axes).
+    - baseline: axis -> level (a factor's level name, or a varied value): the configuration
+      every other is compared with by paired differences on the same seeds; axes not named
+      are matched (so with loss x delay and baseline {delay = "none"} each loss has its own).
+    - engine: "direct" (lockstep, in the worker) or "mavlink" (fleet process + control center
+      per run, one run per worker at a time); flight: how the direct search engine flies.
+    - keep_results: which runs keep results.json (series, tracks) for the figures;
+      snapshots_s: search-map snapshot times recorded in the kept runs (figure 6.16).
+    - workers: the LocalCluster size this definition wants at most (a MAVLink run is three
+      processes: on 2 cores one at a time); --workers overrides it.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -46,9 +88,17 @@ class ExperimentSpec(BaseModel):
     scenario: str = Field(min_length=1)
     runs: int = Field(DEFAULT_RUNS, ge=1, le=100000)
     seed: int | None = None
+    seeds: SeedSplit = "tuning"
     vary: dict[str, list[Any]] = {}
+    factors: dict[str, list[Level]] = {}
+    baseline: dict[str, Any] = {}
     overrides: dict[str, Any] = {}
     metrics: list[str] = []
+    engine: Literal["direct", "mavlink"] = "direct"
+    flight: Literal["3dof", "kinematic"] = "3dof"
+    keep_results: Literal["none", "first", "all"] = "first"
+    snapshots_s: list[float] = []
+    workers: int | None = Field(None, ge=1, le=1024)
 
     @field_validator("vary", "overrides", mode="before")
     @classmethod
@@ -66,6 +116,8 @@ class ExperimentSpec(BaseModel):
                 raise ValueError("'seed' cannot be varied: seeds are derived from the base seed")
             if not values:
                 raise ValueError(f"vary.{key}: needs at least one value")
+            for v in values:
+                _check_engine_value(key, v)
             literals = [toml_value(v) for v in values]
             dup = sorted({v for v in literals if literals.count(v) > 1})
             if dup:
@@ -77,8 +129,22 @@ class ExperimentSpec(BaseModel):
     def _overrides(cls, overrides: dict[str, Any]) -> dict[str, Any]:
         for key, value in overrides.items():
             _check_key(key)
+            if key in ENGINE_KEYS:
+                raise ValueError(f"{key} is an engine option: set it with the definition's field")
             toml_value(value)
         return overrides
+
+    @field_validator("factors")
+    @classmethod
+    def _factors(cls, factors: dict[str, list[Level]]) -> dict[str, list[Level]]:
+        for name, levels in factors.items():
+            if not levels:
+                raise ValueError(f"factors.{name}: needs at least one level")
+            names = [lv.name for lv in levels]
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise ValueError(f"factors.{name}: duplicate level name(s) {', '.join(dup)}")
+        return factors
 
     @field_validator("metrics")
     @classmethod
@@ -92,7 +158,34 @@ class ExperimentSpec(BaseModel):
         both = sorted(set(self.vary) & set(self.overrides))
         if both:
             raise ValueError(f"key(s) {', '.join(both)} both varied and overridden")
+        clash = sorted(set(self.factors) & set(self.vary))
+        if clash:
+            raise ValueError(f"axis name(s) {', '.join(clash)} used by a factor and vary")
+        set_by: dict[str, str] = {}
+        for name, levels in self.factors.items():
+            for key in {k for lv in levels for k in lv.set}:
+                if key in self.vary or key in self.overrides or key in set_by:
+                    other = set_by.get(key, "vary/overrides")
+                    raise ValueError(f"factors.{name} sets {key}, also set by {other}")
+                set_by[key] = f"factors.{name}"
+        for axis, level in self.baseline.items():
+            if axis in self.factors:
+                if level not in [lv.name for lv in self.factors[axis]]:
+                    raise ValueError(f"baseline.{axis} = {level!r}: no such level")
+            elif axis in self.vary:
+                if toml_value(level) not in [toml_value(v) for v in self.vary[axis]]:
+                    raise ValueError(f"baseline.{axis} = {toml_value(level)}: not a varied value")
+            else:
+                raise ValueError(f"baseline.{axis}: not a factor or varied key")
+        if self.seed is not None and self.seeds != "base":
+            raise ValueError(
+                f"seed = {self.seed} needs seeds = 'base' (the {self.seeds} split has fixed seeds)"
+            )
         return self
+
+    def axes(self) -> list[str]:
+        """Grid axes in order: factors, then varied keys."""
+        return [*self.factors, *self.vary]
 
     def override_strings(self) -> list[str]:
         """`overrides` as `--set` strings."""
@@ -114,6 +207,13 @@ def _check_key(key: str) -> None:
     parts = key.split(".")
     if not key or any(not p.strip() or p != p.strip() for p in parts):
         raise ValueError(f"{key!r} is not a dotted key (like flocking.optimizer)")
+    if parts[0] == "engine" and key not in ENGINE_KEYS:
+        raise ValueError(f"{key!r}: unknown engine option (known: {', '.join(ENGINE_KEYS)})")
+
+
+def _check_engine_value(key: str, value: Any) -> None:
+    if key in ENGINE_KEYS and value not in ENGINE_KEYS[key]:
+        raise ValueError(f"{key} = {value!r}: expected one of {', '.join(ENGINE_KEYS[key])}")
 
 
 def toml_value(value: Any) -> str:
@@ -252,12 +352,15 @@ def with_cli_options(
     vary: Sequence[tuple[str, list[Any]]] = (),
     overrides: Sequence[str] = (),
     metrics: Sequence[str] = (),
+    seeds: SeedSplit | None = None,
 ) -> ExperimentSpec:
     """The definition with command-line options applied: --runs replaces the run count,
     --vary adds an axis (replacing an axis or a fixed override of the same key), --set adds
-    fixed overrides (setting a varied key is an error: it would silently pin the axis)."""
+    fixed overrides (setting a varied key, or one a factor sets, is an error: it would
+    silently pin the axis), --seeds picks the split."""
     new_vary = dict(spec.vary)
     new_overrides = dict(spec.overrides)
+    factor_keys = {k for levels in spec.factors.values() for lv in levels for k in lv.set}
     for key, values in vary:
         new_vary[key] = values
         new_overrides.pop(key, None)
@@ -268,6 +371,8 @@ def with_cli_options(
             raise ScenarioError(
                 "--set", key, value, f"varied by this experiment (change it with --vary {key}=...)"
             )
+        if key in factor_keys:
+            raise ScenarioError("--set", key, value, "set by a factor of this experiment")
         new_overrides[key] = value
     data = spec.model_dump()
     data["vary"] = new_vary
@@ -276,4 +381,6 @@ def with_cli_options(
         data["runs"] = runs
     if metrics:
         data["metrics"] = list(metrics)
+    if seeds is not None:
+        data["seeds"] = seeds
     return spec_from_dict(data, "command line")

@@ -1,5 +1,6 @@
-"""A sweep's tables: runs.csv (one row per run), summary.csv (per configuration and metric) and
-summary.md (the headline metrics as a Markdown table for the README, then every metric).
+"""A sweep's tables: runs.csv (one row per run), summary.csv (per configuration and metric),
+paired.csv (differences against the baseline configuration) and summary.md (the headline
+metrics as a Markdown table for the README, the paired differences, then every metric).
 
 Rows are sorted (configuration, then run index), floats are written with repr (shortest exact
 round trip), nulls as empty cells, so the same sweep writes the same runs.csv byte for byte
@@ -17,7 +18,7 @@ from typing import Any
 from gcs.experiments.metrics import matches
 from gcs.experiments.plan import SweepPlan
 from gcs.experiments.spec import format_value
-from gcs.experiments.stats import MetricSummary, column_order
+from gcs.experiments.stats import EventSummary, MetricSummary, PairedDifference, column_order
 from gcs.experiments.worker import RunRecord
 
 
@@ -38,21 +39,21 @@ def sorted_records(records: Sequence[RunRecord]) -> list[RunRecord]:
 def write_runs_csv(path: Path, plan: SweepPlan, records: Sequence[RunRecord]) -> Path:
     """runs.csv: config, the varied keys, run, seed, status, every metric, error."""
     recs = sorted_records(records)
-    vary_keys = list(plan.spec.vary)
+    axes = plan.spec.axes()
     metric_keys = column_order(r.metrics for r in recs)
-    header = ["config", *vary_keys, "run", "seed", "status", *metric_keys, "error"]
+    header = ["config", *axes, "run", "seed", "split", "status", *metric_keys, "error"]
     with path.open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(header)
         for r in recs:
             config = plan.configurations[r.config_index]
-            values = config.as_dict()
             w.writerow(
                 [
                     config.label,
-                    *(cell(values[k]) for k in vary_keys),
+                    *(config.level(a) for a in axes),
                     r.run_index,
                     r.seed,
+                    plan.split,
                     "ok" if r.ok else "error",
                     *(cell(r.metrics.get(k)) for k in metric_keys),
                     r.error,
@@ -72,23 +73,54 @@ SUMMARY_COLUMNS = (
     "ci_low",
     "ci_high",
     "ci_half_width",
+    "min",
+    "max",
+    "reached_k",
+    "reached_of",
+    "reached_ci_low",
+    "reached_ci_high",
+    "km_median",
+    "km_median_ci_low",
+    "km_median_ci_high",
+    "horizon_s",
 )
+
+
+def _event_cells(ev: EventSummary | None) -> list[str]:
+    if ev is None:
+        return [""] * 8
+    return [
+        str(ev.reached.k),
+        str(ev.reached.n),
+        cell(ev.reached.ci_low),
+        cell(ev.reached.ci_high),
+        _censored(ev.median, ev.horizon_s),
+        _censored(ev.median_ci_low, ev.horizon_s),
+        _censored(ev.median_ci_high, ev.horizon_s),
+        cell(ev.horizon_s),
+    ]
+
+
+def _censored(x: float | None, horizon_s: float) -> str:
+    """A Kaplan-Meier quantity: "> T" where the estimate never reached it."""
+    if x is None:
+        return ""
+    return f">{horizon_s:g}" if math.isinf(x) else repr(float(x))
 
 
 def write_summary_csv(path: Path, plan: SweepPlan, summaries: Sequence[MetricSummary]) -> Path:
     """summary.csv: one row per (configuration, metric): n, fraction reached, mean, 95% CI."""
-    vary_keys = list(plan.spec.vary)
+    axes = plan.spec.axes()
     with path.open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
-        w.writerow(["config", *vary_keys, *SUMMARY_COLUMNS])
+        w.writerow(["config", *axes, *SUMMARY_COLUMNS])
         for s in summaries:
             config = plan.configurations[s.config_index]
-            values = config.as_dict()
             st = s.stats
             w.writerow(
                 [
                     config.label,
-                    *(cell(values[k]) for k in vary_keys),
+                    *(config.level(a) for a in axes),
                     s.metric,
                     s.n_runs,
                     s.n_runs - s.n_ok,
@@ -99,6 +131,35 @@ def write_summary_csv(path: Path, plan: SweepPlan, summaries: Sequence[MetricSum
                     cell(st.ci_low),
                     cell(st.ci_high),
                     cell(st.half_width),
+                    cell(st.lo),
+                    cell(st.hi),
+                    *_event_cells(s.event),
+                ]
+            )
+    return path
+
+
+PAIRED_COLUMNS = ("metric", "n_pairs", "n_censored", "mean_diff", "std", "ci_low", "ci_high")
+
+
+def write_paired_csv(path: Path, plan: SweepPlan, diffs: Sequence[PairedDifference]) -> Path:
+    """paired.csv: configuration minus its baseline on the same seeds, per metric."""
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["config", "baseline", *PAIRED_COLUMNS])
+        for d in diffs:
+            st = d.stats
+            w.writerow(
+                [
+                    plan.configurations[d.config_index].label,
+                    plan.configurations[d.baseline_index].label,
+                    d.metric,
+                    st.n,
+                    d.n_censored,
+                    cell(st.mean),
+                    cell(st.std),
+                    cell(st.ci_low),
+                    cell(st.ci_high),
                 ]
             )
     return path
@@ -128,9 +189,41 @@ def fmt(x: float | None, decimals: int | None = -1) -> str:
     return f"{x:.3g}" if d is None else f"{x:.{d}f}"
 
 
+def _interval(lo: float | None, hi: float | None, decimals: int | None = -1) -> str:
+    if lo is None or hi is None:
+        return ""
+    return f"[{fmt(lo, decimals)}, {fmt(hi, decimals)}]"
+
+
+def _km(x: float | None, horizon_s: float, decimals: int | None) -> str:
+    if x is None:
+        return "-"
+    return f"> {horizon_s:g}" if math.isinf(x) else fmt(x, decimals)
+
+
+def describe_event(ev: EventSummary) -> str:
+    """`k/N reached [Wilson], median m [bootstrap]` with the median over every run (runs
+    that never reached the event censored at the horizon, Kaplan-Meier)."""
+    p = ev.reached
+    text = f"{p.k}/{p.n}"
+    if p.ci_low is not None and p.ci_high is not None:
+        text += f" [{p.ci_low:.2f}, {p.ci_high:.2f}]"
+    if ev.median is None:
+        return text + ", no successful run"
+    d = _decimals(ev.median) if math.isfinite(ev.median) else 0
+    text += f", median {_km(ev.median, ev.horizon_s, d)}"
+    if ev.median_ci_low is not None and ev.median_ci_high is not None:
+        lo = _km(ev.median_ci_low, ev.horizon_s, d)
+        hi = _km(ev.median_ci_high, ev.horizon_s, d)
+        text += f" [{lo}, {hi}]"
+    return text
+
+
 def describe(s: MetricSummary) -> str:
-    """`mean ± half` (t interval, both to the mean's precision), `(k/n reached)` for event
-    keys, `-` without data."""
+    """A table cell: `mean ± half` (t interval, both to the mean's precision) for ordinary
+    keys; the censored description for times to an event; `-` without data."""
+    if s.event is not None:
+        return describe_event(s.event)
     st = s.stats
     if st.mean is None:
         text = "not reached" if s.reached is not None else "-"
@@ -142,6 +235,20 @@ def describe(s: MetricSummary) -> str:
         text = f"{fmt(st.mean, d)} ± {fmt(st.half_width, d)}"
     if s.reached is not None:
         text += f" ({st.n}/{s.n_ok} reached)"
+    return text
+
+
+def describe_difference(d: PairedDifference) -> str:
+    """`+mean [lo, hi]` of a paired difference (n pairs; censored pairs noted)."""
+    st = d.stats
+    if st.mean is None:
+        return "-"
+    dec = _decimals(max(abs(st.mean), st.half_width or 0.0)) if st.mean else 2
+    text = f"{st.mean:+.{dec if dec is not None else 3}f}"
+    if st.ci_low is not None:
+        text += f" {_interval(st.ci_low, st.ci_high, dec)}"
+    if d.n_censored:
+        text += f" ({d.n_censored} censored)"
     return text
 
 
@@ -158,10 +265,32 @@ def _row(cells: Sequence[str]) -> str:
     return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
 
 
+INTERVALS_NOTE = (
+    "Cells: mean ± 95% half-width (Student t) over the successful runs; times to an event: "
+    "runs that reached it of ALL runs (failed ones count as not reached) with a 95% Wilson "
+    "interval, and the Kaplan-Meier median over the successful runs with the ones that never "
+    "reached it censored at the horizon (\"> T\": the estimate never fell to one half), 95% "
+    "percentile-bootstrap interval. Differences: configuration minus baseline run by run on "
+    "the same seeds, mean and 95% t-interval of the differences."
+)
+
+
+def seeds_text(plan: SweepPlan) -> str:
+    """Which seeds ran, and from which split."""
+    seeds = plan.seeds
+    if plan.split == "base":
+        return f"{len(seeds)} seed(s) derived from base seed {plan.base_seed} (split: base)"
+    span = f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}-{seeds[-1]}"
+    return f"{len(seeds)} {plan.split} seed(s) {span}"
+
+
 def markdown_summary(
-    plan: SweepPlan, summaries: Sequence[MetricSummary], records: Sequence[RunRecord]
+    plan: SweepPlan,
+    summaries: Sequence[MetricSummary],
+    records: Sequence[RunRecord],
+    diffs: Sequence[PairedDifference] = (),
 ) -> str:
-    """The Markdown report: headline table, every metric, failed runs."""
+    """The Markdown report: headline table, paired differences, every metric, failed runs."""
     spec = plan.spec
     by = {(s.config_index, s.metric): s for s in summaries}
     keys = headline_keys(plan.metrics, summaries)
@@ -171,15 +300,20 @@ def markdown_summary(
         n_runs[r.config_index] += 1
         n_ok[r.config_index] += int(r.ok)
     fixed = ", ".join(f"`{o}`" for o in spec.override_strings()) or "none"
+    engine = spec.engine + (f" ({spec.flight} flight)" if plan.mission == "search" else "")
     lines = [
         f"# Experiment `{spec.name}`",
         "",
         *([spec.description, ""] if spec.description else []),
-        f"Scenario `{plan.scenario_path.stem}` ({plan.mission}), direct engine, "
-        f"{spec.runs} seed(s) per configuration derived from base seed {plan.base_seed}; "
-        f"fixed overrides: {fixed}.",
-        "Cells: mean ± 95% confidence half-width (Student t) over the successful runs; "
-        "for times to an event, over the runs that reached it, with the count reached.",
+        f"Scenario `{plan.scenario_path.stem}` ({plan.mission}), {engine} engine, "
+        f"{seeds_text(plan)} per configuration; fixed overrides: {fixed}.",
+        *(
+            ["", "**Not evaluation seeds: numbers from this sweep are not for the README.**"]
+            if plan.split != "evaluation"
+            else []
+        ),
+        "",
+        INTERVALS_NOTE,
         "",
     ]
     if keys:
@@ -189,15 +323,29 @@ def markdown_summary(
             cells = [describe(by[(c.index, k)]) if (c.index, k) in by else "-" for k in keys]
             lines.append(_row([c.label, f"{n_ok[c.index]}/{n_runs[c.index]}", *cells]))
         lines.append("")
+    head = [d for d in diffs if d.metric in keys]
+    if head:
+        lines += ["## Paired differences against the baseline", ""]
+        lines.append(_row(["configuration", "baseline", "pairs", *keys]))
+        lines.append(_row(["---"] * (len(keys) + 3)))
+        pairs = list(dict.fromkeys((d.config_index, d.baseline_index) for d in head))
+        dby = {(d.config_index, d.metric): d for d in head}
+        for c, b in pairs:
+            cells = [describe_difference(dby[(c, k)]) if (c, k) in dby else "-" for k in keys]
+            n = max(dby[(c, k)].stats.n for k in keys if (c, k) in dby)
+            labels = plan.configurations
+            lines.append(_row([labels[c].label, labels[b].label, str(n), *cells]))
+        lines.append("")
     lines += ["## Every metric", ""]
-    lines.append(_row(["configuration", "metric", "n", "mean", "95% CI", "reached"]))
-    lines.append(_row(["---"] * 6))
+    lines.append(_row(["configuration", "metric", "n", "mean", "95% CI (t)", "min", "max"]))
+    lines.append(_row(["---"] * 7))
     for s in summaries:
         st = s.stats
-        ci = "-" if st.ci_low is None else f"[{fmt(st.ci_low)}, {fmt(st.ci_high)}]"
-        reached = "" if s.reached is None else f"{st.n}/{s.n_ok}"
+        ci = _interval(st.ci_low, st.ci_high) or "-"
         label = plan.configurations[s.config_index].label
-        lines.append(_row([label, s.metric, str(st.n), fmt(st.mean), ci, reached]))
+        mean = describe(s) if s.event is not None else fmt(st.mean)
+        row = [label, s.metric, str(st.n), mean, ci, fmt(st.lo), fmt(st.hi)]
+        lines.append(_row(row))
     failed = [r for r in sorted_records(records) if not r.ok]
     if failed:
         lines += ["", f"## Failed runs ({len(failed)})", ""]
@@ -210,8 +358,12 @@ def markdown_summary(
 
 
 def write_summary_md(
-    path: Path, plan: SweepPlan, summaries: Sequence[MetricSummary], records: Sequence[RunRecord]
+    path: Path,
+    plan: SweepPlan,
+    summaries: Sequence[MetricSummary],
+    records: Sequence[RunRecord],
+    diffs: Sequence[PairedDifference] = (),
 ) -> Path:
     """summary.md."""
-    path.write_text(markdown_summary(plan, summaries, records), encoding="utf-8")
+    path.write_text(markdown_summary(plan, summaries, records, diffs), encoding="utf-8")
     return path

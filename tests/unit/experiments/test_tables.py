@@ -68,6 +68,7 @@ def test_runs_csv_sorted_with_config_seed_metrics_and_error(
         "flocking.optimizer",
         "run",
         "seed",
+        "split",
         "status",
         "convergence_time_s",
         "velocity_mismatch_m_s",
@@ -80,6 +81,7 @@ def test_runs_csv_sorted_with_config_seed_metrics_and_error(
     ]
     assert [int(r["seed"]) for r in rows] == plan.seeds * 2
     assert rows[0]["config"] == "optimizer=gradient"
+    assert {r["split"] for r in rows} == {"tuning"}
     assert rows[1]["convergence_time_s"] == ""  # not reached -> empty cell
     assert float(rows[2]["velocity_mismatch_m_s"]) == 3.0
     assert rows[5]["status"] == "error" and rows[5]["error"].startswith("ValueError: boom")
@@ -125,7 +127,8 @@ def test_markdown_table_cells(plan: SweepPlan) -> None:
     assert "| configuration | runs ok | convergence_time_s |" in md
     assert "| optimizer=apf | 2/3 |" in md
     assert "## Failed runs (1)" in md and "ValueError: boom" in md
-    assert "base seed 1" in md and "`duration_s=5.0`" in md
+    assert "3 tuning seed(s) 1000-1002" in md and "`duration_s=5.0`" in md
+    assert "Not evaluation seeds" in md
 
 
 def test_comparison_plot_is_a_png(plan: SweepPlan, tmp_path: Path) -> None:
