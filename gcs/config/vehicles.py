@@ -118,6 +118,39 @@ class UavAirframe(StrictModel):
         return self.mass_kg * G_M_S2
 
 
+def _ordered(name: str, pair: tuple[float, float]) -> None:
+    if pair[0] > pair[1]:
+        raise ValueError(f"{name}: lower bound {pair[0]} exceeds upper bound {pair[1]}")
+
+
+class UavRandomize(StrictModel):
+    """Per-seed UAV initial states (gcs.config.randomize draws them from the scenario's seed):
+    each UAV at a horizontal distance in distance_m from the centre (the UGVs' spawn centre
+    unless center_ned_m is given) in a uniform direction, speed in speed_m_s, altitude in
+    altitude_m, heading uniform; headings at least min_heading_separation_deg apart, UAVs at
+    least min_separation_m apart horizontally and min_altitude_separation_m vertically (the
+    paper scenario's UAVs are scattered on all sides with different headings and distinct
+    altitudes). paper_seed keeps the scenario's own spawn: with seed 0 the paper's states."""
+
+    distance_m: tuple[float, float] = (1000.0, 3000.0)
+    speed_m_s: tuple[float, float] = (120.0, 180.0)
+    altitude_m: tuple[float, float] = (1000.0, 1500.0)
+    center_ned_m: tuple[float, float] | None = None
+    min_heading_separation_deg: float = Field(20.0, ge=0.0, le=180.0)
+    min_separation_m: float = Field(300.0, ge=0.0)
+    min_altitude_separation_m: float = Field(50.0, ge=0.0)
+    paper_seed: int | None = 0
+
+    @model_validator(mode="after")
+    def _ranges(self) -> UavRandomize:
+        _ordered("distance_m", self.distance_m)
+        _ordered("speed_m_s", self.speed_m_s)
+        _ordered("altitude_m", self.altitude_m)
+        if self.distance_m[0] < 0.0 or self.speed_m_s[0] <= 0.0:
+            raise ValueError("distance_m must be >= 0 and speed_m_s > 0")
+        return self
+
+
 class UavFleetConfig(StrictModel):
     """Fixed-wing UAVs (they cannot hover: with no command they loiter)."""
 
@@ -126,6 +159,7 @@ class UavFleetConfig(StrictModel):
     airframe: UavAirframe = UavAirframe()
     spawn: Spawn = RandomSpawn(speed_min_m_s=100.0, speed_max_m_s=150.0, altitude_m=1000.0)
     loiter_radius_m: float = Field(400.0, gt=0.0)
+    randomize: UavRandomize | None = None
 
     @model_validator(mode="after")
     def _explicit_count(self) -> UavFleetConfig:
@@ -133,4 +167,12 @@ class UavFleetConfig(StrictModel):
             raise ValueError(
                 f"spawn.states has {len(self.spawn.states)} entries but count is {self.count}"
             )
+        r = self.randomize
+        if r is not None:
+            lo, hi = r.speed_m_s
+            if lo < self.airframe.v_min_m_s or hi > self.airframe.v_max_m_s:
+                raise ValueError(
+                    f"randomize.speed_m_s {list(r.speed_m_s)} leaves the airframe's "
+                    f"[{self.airframe.v_min_m_s}, {self.airframe.v_max_m_s}] m/s"
+                )
         return self

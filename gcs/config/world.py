@@ -225,6 +225,26 @@ class RandomWorld(StrictModel):
 
     prior: Literal["informative", "uniform"]
     targets: int = Field(5, ge=1, le=50)
+    # Misspecified informative priors (robustness; gcs.config.randomize): the blob handed to
+    # the control center centred exactly prior_offset_sigma sigmas from the target's true
+    # start (None: the truth is drawn from the blob), the first wrong_motion targets given the
+    # wrong motion model, the last unannounced targets given no blob at all.
+    prior_offset_sigma: float | None = Field(None, ge=0.0, le=20.0)
+    wrong_motion: int = Field(0, ge=0, le=50)
+    unannounced: int = Field(0, ge=0, le=50)
+
+    @model_validator(mode="after")
+    def _misspecified(self) -> RandomWorld:
+        if self.prior == "uniform" and (
+            self.prior_offset_sigma is not None or self.wrong_motion or self.unannounced
+        ):
+            raise ValueError(
+                "prior_offset_sigma, wrong_motion and unannounced need prior = 'informative'"
+            )
+        for name in ("wrong_motion", "unannounced"):
+            if getattr(self, name) > self.targets:
+                raise ValueError(f"{name} = {getattr(self, name)} exceeds targets = {self.targets}")
+        return self
 
 
 class WorldConfig(StrictModel):
