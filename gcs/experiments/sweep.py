@@ -212,7 +212,12 @@ def write_outputs(
     path.write_text(json.dumps(curves, allow_nan=False), encoding="utf-8")
     files["curves"] = path
     if plots:
-        from gcs.experiments.plots import write_comparison_plot
+        from gcs.experiments.plots import write_comparison_plot, write_curve_plots
+
+        labels = [c.label for c in plan.configurations]
+        band = write_curve_plots(out_dir / "curves.png", curves, labels, plan.spec.name)
+        if band is not None:
+            files["curves_plot"] = band
 
         ok_rows = [
             [r.metrics for r in records if r.ok and r.config_index == c.index]
