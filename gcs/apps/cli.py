@@ -31,6 +31,12 @@ _COMMANDS: dict[str, tuple[str, str, str, str]] = {
         "run_experiment",
         "Monte Carlo sweeps on Dask",
     ),
+    "report": (
+        "gcs.apps.report",
+        "add_report_arguments",
+        "run_report",
+        "an experiment directory as one HTML page",
+    ),
 }
 
 

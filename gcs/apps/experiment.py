@@ -74,6 +74,13 @@ def add_experiment_arguments(p: argparse.ArgumentParser) -> None:
         "--seed", type=int, default=None, help="base seed of the 'base' split (ad-hoc sweeps)"
     )
     p.add_argument(
+        "--only",
+        action="append",
+        default=[],
+        metavar="AXIS=L1,L2",
+        help="run only these levels of a factor or varied key (repeatable)",
+    )
+    p.add_argument(
         "--keep",
         choices=("none", "first", "all"),
         default=None,
@@ -127,6 +134,7 @@ def run_experiment(args: argparse.Namespace) -> int:
         args.duration,
         metrics,
         args.seeds,
+        args.only,
     )
     if args.keep is not None:
         spec = spec.model_copy(update={"keep_results": args.keep})

@@ -36,9 +36,7 @@ class Configuration:
 
     def __post_init__(self) -> None:
         if not self.levels and self.values:  # a plain vary grid: one key per axis
-            object.__setattr__(
-                self, "levels", tuple((k, format_value(v)) for k, v in self.values)
-            )
+            object.__setattr__(self, "levels", tuple((k, format_value(v)) for k, v in self.values))
 
     @property
     def label(self) -> str:
@@ -134,6 +132,29 @@ def plan_sweep(
     """Validate every configuration's scenario and list the runs (configuration-major)."""
     path = resolve_scenario_path(spec.scenario, scenario_dir)
     fixed = spec.override_strings()
+    try:
+        return _plan(spec, path, fixed, out_dir)
+    except ScenarioError as exc:
+        pending = pending_key(spec, exc.field)
+        if pending is None:
+            raise
+        reason = f"{exc.reason} ({pending} is in pending_keys: it runs once that key exists)"
+        raise ScenarioError(exc.source, exc.field, exc.value, reason) from None
+
+
+def pending_key(spec: ExperimentSpec, field_name: str) -> str | None:
+    """The pending key a validation error is about, if any."""
+    for key in spec.pending_keys:
+        if (
+            field_name == key
+            or field_name.startswith(key + ".")
+            or key.startswith(field_name + ".")
+        ):
+            return key
+    return None
+
+
+def _plan(spec: ExperimentSpec, path: Path, fixed: list[str], out_dir: Path | None) -> SweepPlan:
     base = load_scenario(path, fixed)
     if base.mission not in RUNNABLE_MISSIONS:
         raise ScenarioError(

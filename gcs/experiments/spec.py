@@ -79,6 +79,8 @@ class ExperimentSpec(BaseModel):
       snapshots_s: search-map snapshot times recorded in the kept runs (figure 6.16).
     - workers: the LocalCluster size this definition wants at most (a MAVLink run is three
       processes: on 2 cores one at a time); --workers overrides it.
+    - pending_keys: scenario keys this definition uses that another branch is adding; until
+      it merges the definition fails validation on exactly these (tests check that).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -99,8 +101,9 @@ class ExperimentSpec(BaseModel):
     keep_results: Literal["none", "first", "all"] = "first"
     snapshots_s: list[float] = []
     workers: int | None = Field(None, ge=1, le=1024)
+    pending_keys: list[str] = []
 
-    @field_validator("vary", "overrides", mode="before")
+    @field_validator("vary", "overrides", "baseline", mode="before")
     @classmethod
     def _dotted(cls, value: Any) -> Any:
         """TOML dotted keys (`flocking.optimizer = ...` unquoted) arrive as nested tables:
@@ -177,6 +180,8 @@ class ExperimentSpec(BaseModel):
                     raise ValueError(f"baseline.{axis} = {toml_value(level)}: not a varied value")
             else:
                 raise ValueError(f"baseline.{axis}: not a factor or varied key")
+        for key in self.pending_keys:
+            _check_key(key)
         if self.seed is not None and self.seeds != "base":
             raise ValueError(
                 f"seed = {self.seed} needs seeds = 'base' (the {self.seeds} split has fixed seeds)"
@@ -353,11 +358,13 @@ def with_cli_options(
     overrides: Sequence[str] = (),
     metrics: Sequence[str] = (),
     seeds: SeedSplit | None = None,
+    only: Sequence[str] = (),
 ) -> ExperimentSpec:
     """The definition with command-line options applied: --runs replaces the run count,
     --vary adds an axis (replacing an axis or a fixed override of the same key), --set adds
     fixed overrides (setting a varied key, or one a factor sets, is an error: it would
-    silently pin the axis), --seeds picks the split."""
+    silently pin the axis), --seeds picks the split, --only AXIS=L1,L2 runs only those levels
+    of an axis (the paired differences need the baseline level among them)."""
     new_vary = dict(spec.vary)
     new_overrides = dict(spec.overrides)
     factor_keys = {k for levels in spec.factors.values() for lv in levels for k in lv.set}
@@ -383,4 +390,34 @@ def with_cli_options(
         data["metrics"] = list(metrics)
     if seeds is not None:
         data["seeds"] = seeds
+    for text in only:
+        axis, names = _parse_only(text)
+        if axis in spec.factors:
+            known = [lv.name for lv in spec.factors[axis]]
+            data["factors"][axis] = [lv for lv in data["factors"][axis] if lv["name"] in names]
+        elif axis in spec.vary:
+            known = [format_value(v) for v in spec.vary[axis]]
+            data["vary"][axis] = [v for v in spec.vary[axis] if format_value(v) in names]
+        else:
+            raise ScenarioError(
+                "--only", axis, text, "not a factor or varied key of this experiment"
+            )
+        missing = [n for n in names if n not in known]
+        if missing:
+            raise ScenarioError(
+                "--only", axis, missing, f"no such level (known: {', '.join(known)})"
+            )
+        if axis in data["baseline"] and format_value(data["baseline"][axis]) not in names:
+            data["baseline"] = {}  # the baseline level is not run: no paired differences
     return spec_from_dict(data, "command line")
+
+
+def _parse_only(text: str) -> tuple[str, list[str]]:
+    """`axis=level1,level2` (levels by name, varied values as tables show them)."""
+    if "=" not in text:
+        raise ScenarioError("--only", text, text, "expected AXIS=LEVEL1,LEVEL2")
+    axis, raw = text.split("=", 1)
+    names = [n.strip() for n in split_top_level(raw) if n.strip()]
+    if not names:
+        raise ScenarioError("--only", axis, raw, "expected at least one level")
+    return axis.strip(), names

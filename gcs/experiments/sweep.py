@@ -90,6 +90,7 @@ def resolve_spec(
     duration_s: float | None = None,
     metrics: Sequence[str] = (),
     seeds: SeedSplit | None = None,
+    only: Sequence[str] = (),
 ) -> ExperimentSpec:
     """An experiment definition or a scenario, with the command-line options applied."""
     text = str(target)
@@ -119,7 +120,7 @@ def resolve_spec(
         if seeds not in (None, "base"):
             raise ScenarioError("--seed", "seed", seed, f"--seed needs the base split, not {seeds}")
         seeds = "base"
-    spec = with_cli_options(spec, runs, [parse_vary(v) for v in vary], extra, metrics, seeds)
+    spec = with_cli_options(spec, runs, [parse_vary(v) for v in vary], extra, metrics, seeds, only)
     if seed is not None:
         spec = spec.model_copy(update={"seed": int(seed)})
     return spec
@@ -236,6 +237,7 @@ def _write_manifest(
     runs.csv, which holds only what the seed determines plus the planners' compute-time keys)."""
     spec = plan.spec
     out_dir = path.parent
+    tasks = {(t.config_index, t.run_index): t for t in plan.tasks}
     doc: dict[str, Any] = {
         "experiment": spec.model_dump(),
         "scenario_path": str(plan.scenario_path),
@@ -269,6 +271,7 @@ def _write_manifest(
                 "worker": r.worker,
                 "wall_s": r.wall_s,
                 "results": _relative(r.results, out_dir),
+                "overrides": list(tasks[(r.config_index, r.run_index)].overrides),
             }
             for r in records
         ],

@@ -269,7 +269,7 @@ INTERVALS_NOTE = (
     "Cells: mean ± 95% half-width (Student t) over the successful runs; times to an event: "
     "runs that reached it of ALL runs (failed ones count as not reached) with a 95% Wilson "
     "interval, and the Kaplan-Meier median over the successful runs with the ones that never "
-    "reached it censored at the horizon (\"> T\": the estimate never fell to one half), 95% "
+    'reached it censored at the horizon ("> T": the estimate never fell to one half), 95% '
     "percentile-bootstrap interval. Differences: configuration minus baseline run by run on "
     "the same seeds, mean and 95% t-interval of the differences."
 )
