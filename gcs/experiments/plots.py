@@ -13,6 +13,7 @@ reached the event above each bar.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -193,7 +194,8 @@ def band(
     from scipy import stats as sstats
 
     n = np.sum(np.isfinite(samples), axis=0)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)  # columns with < 2 values: no band
         mean = np.nanmean(np.where(n > 0, samples, 0.0), axis=0) if samples.size else samples
         mean = np.where(n > 0, mean, np.nan)
         sd = np.nanstd(samples, axis=0, ddof=1) if samples.shape[0] > 1 else np.zeros_like(mean)

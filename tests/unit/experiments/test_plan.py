@@ -10,7 +10,14 @@ import pytest
 
 from gcs.config import ScenarioError, load_scenario
 from gcs.config.loader import available_scenarios, parse_override
-from gcs.experiments.plan import derive_seed, derive_seeds, expand_grid, plan_sweep
+from gcs.experiments.plan import (
+    baseline_pairs,
+    derive_seed,
+    derive_seeds,
+    expand_grid,
+    pending_key,
+    plan_sweep,
+)
 from gcs.experiments.spec import (
     EXPERIMENT_DIR,
     available_experiments,
@@ -193,21 +200,42 @@ def test_shipped_definitions_do_not_shadow_scenarios() -> None:
 
 
 @pytest.mark.parametrize("name", available_experiments())
-def test_shipped_definition_plans(name: str) -> None:
+def test_shipped_definition_validates_against_the_scenario_model(name: str) -> None:
+    """Every key of every shipped definition exists in the scenario model, except the keys a
+    definition declares pending (added by another branch): it must fail on exactly those, and
+    once they exist this test fails until pending_keys is emptied."""
     spec = load_experiment(name)
     assert spec.name == name
-    assert spec.runs >= 20, "the issue asks for >= 20 seeds per configuration"
+    assert spec.runs >= 10, "n >= 10 per cell"
+    if spec.engine == "direct":
+        assert spec.runs >= 20, "direct-engine comparisons run >= 20 seeds per configuration"
+    if spec.pending_keys:
+        with pytest.raises(ScenarioError) as info:
+            plan_sweep(spec)
+        assert pending_key(spec, info.value.field) is not None, info.value
+        assert "pending_keys" in info.value.reason
+        return
     plan = plan_sweep(spec)
     assert len(plan.tasks) == spec.runs * len(plan.configurations)
     assert plan_sweep(resolve_spec(name, runs=2)).seeds == plan.seeds[:2]
+    if spec.baseline:
+        assert baseline_pairs(spec, plan.configurations), "a baseline with nothing to compare"
 
 
 def test_flocking_comparison_covers_default_pso_and_apf() -> None:
     spec = load_experiment("flocking_vs_apf")
     default = load_scenario(spec.scenario).flocking
     assert default is not None
-    values = spec.vary["flocking.optimizer"]
-    assert {default.optimizer, "pso", "apf"} <= set(values)
+    values = {lv.set["flocking.optimizer"] for lv in spec.factors["controller"]}
+    assert {default.optimizer, "pso", "apf"} <= values
+    assert spec.baseline == {"controller": "rhc-gradient"}
+
+
+def test_flocking_definitions_randomize_the_uav_starts() -> None:
+    for name in available_experiments():
+        spec = load_experiment(name)
+        if spec.scenario == "heterogeneous":
+            assert spec.overrides.get("uav.randomize.paper_seed") == 0, name
 
 
 def test_delay_definition_spans_zero_to_three_periods() -> None:
@@ -217,16 +245,29 @@ def test_delay_definition_spans_zero_to_three_periods() -> None:
     assert sorted(spec.vary["flocking.delay_compensation"]) == [False, True]
 
 
+def test_faults_definition_is_a_mavlink_loss_by_delay_grid_with_asymmetric_random_delays() -> None:
+    spec = load_experiment("faults_mavlink")
+    assert spec.engine == "mavlink" and spec.runs >= 10 and spec.workers == 1
+    plan = plan_sweep(resolve_spec("faults_mavlink", runs=1))
+    assert len(plan.configurations) == len(spec.factors["loss"]) * len(spec.factors["delay"])
+    nets = [t.scenario.network for t in plan.tasks]
+    assert any(n.tau_cg.delay_mode == "random" for n in nets)  # type: ignore[union-attr]
+    assert any(
+        n.tau_gc.delay_s != n.tau_cg.delay_s
+        for n in nets  # type: ignore[union-attr]
+    ), "an asymmetric pattern (different per direction)"
+    assert {n.tau_ac.loss for n in nets} >= {0.0, 0.3}  # type: ignore[union-attr]
+    # every run's fleet process gets the same scenario: file + overrides (seed included)
+    t = plan.tasks[-1]
+    assert load_scenario(t.source, list(t.overrides)) == t.scenario
+
+
 def test_search_definitions_cover_every_planner() -> None:
-    search = [n for n in available_experiments() if load_experiment(n).scenario == "search"]
-    assert search
-    for name in search:
-        assert set(load_experiment(name).vary["search.planner"]) == {
-            "de",
-            "lawnmower",
-            "greedy",
-            "random",
-        }
+    for name in ("search_planners", "search_planners_random", "search_uniform_prior"):
+        spec = load_experiment(name)
+        planners = {lv.set["search.planner"] for lv in spec.factors["planner"]}
+        assert planners == {"de", "lawnmower", "greedy", "random"}
+        assert spec.flight == "3dof"
 
 
 @pytest.mark.parametrize("name", ["search_planners_random", "search_uniform_prior"])
@@ -241,7 +282,7 @@ def test_search_definitions_draw_a_new_world_per_seed_shared_by_every_planner(na
         informative = name == "search_planners_random"
         assert len(t.scenario.search.prior) == (5 if informative else 0)
         # the same world the simulator and the control center get from the file + seed
-        again = load_scenario("search", [*plan.spec.override_strings(), f"seed={t.seed}"])
+        again = load_scenario("search", list(t.overrides))
         assert again.world is not None
         assert [tg.pos_ne_m for tg in again.world.targets] == targets
     assert len({tuple(v) for v in worlds.values()}) == 3
