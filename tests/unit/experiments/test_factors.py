@@ -49,7 +49,7 @@ def test_baseline_pairs_match_every_other_axis() -> None:
 
 
 def test_definition_errors_name_field_and_value() -> None:
-    with pytest.raises(ScenarioError, match="baseline.*no such level"):
+    with pytest.raises(ScenarioError, match=r"baseline.*no such level"):
         _spec(factors={"loss": [lv.model_dump() for lv in LOSS]}, baseline={"loss": "5%"})
     with pytest.raises(ScenarioError, match="not a varied value"):
         _spec(vary={"network.delay_s": [0.0, 1.0]}, baseline={"network.delay_s": 2.0})
