@@ -84,7 +84,9 @@ def dask_client(
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
-                dashboard_address="127.0.0.1:0" if dashboard else None,
+                # the scheduler's HTTP server starts even without the dashboard (on :8787, every
+                # interface, by default): keep it on a free loopback port either way
+                dashboard_address="127.0.0.1:0",
                 silence_logs=logging.ERROR,
             )
         )
