@@ -341,7 +341,8 @@ def markdown_summary(
     lines.append(_row(["---"] * 7))
     for s in summaries:
         st = s.stats
-        ci = _interval(st.ci_low, st.ci_high) or "-"
+        # a time to an event: no t-interval of the runs that reached it (it would hide the rest)
+        ci = "-" if s.event is not None else _interval(st.ci_low, st.ci_high) or "-"
         label = plan.configurations[s.config_index].label
         mean = describe(s) if s.event is not None else fmt(st.mean)
         row = [label, s.metric, str(st.n), mean, ci, fmt(st.lo), fmt(st.hi)]
