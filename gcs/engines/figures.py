@@ -155,8 +155,11 @@ def _snapshots(out: Path, scenario: Scenario, snaps: list[dict[str, Any]]) -> Pa
         return None
     size_n, size_e = world.area.size_ned_m
     extent = (0.0, size_e / 1000, 0.0, size_n / 1000)
-    layers = (("p", "target probability p", "viridis"), ("chi", "certainty χ", "magma"))
-    layers += (("hormone", "digital hormone H", "coolwarm"),)
+    layers = (
+        ("p", "target probability p", "viridis"),
+        ("chi", "certainty χ", "magma"),
+        ("hormone", "digital hormone H", "coolwarm"),
+    )
     fig, axes = plt.subplots(len(snaps), 3, figsize=(13, 4.0 * len(snaps)), squeeze=False)
     shape = (world.area.cells_x, world.area.cells_y)
     for row, snap in zip(axes, snaps, strict=True):

@@ -10,7 +10,7 @@ before any worker starts, so a bad value is one clear error, not a sweep of fail
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -68,7 +68,7 @@ class Configuration:
 
 
 def expand_grid(
-    vary: dict[str, Sequence[Any]], factors: dict[str, Sequence[Level]] | None = None
+    vary: Mapping[str, Sequence[Any]], factors: Mapping[str, Sequence[Level]] | None = None
 ) -> list[Configuration]:
     """Cartesian product of the factors then the varied axes, the first axis varying slowest
     (one empty configuration when nothing varies)."""

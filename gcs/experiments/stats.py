@@ -100,7 +100,9 @@ def wilson_interval(k: int, n: int, confidence: float = 0.95) -> Proportion:
     return Proportion(k, n, max(0.0, centre - half), min(1.0, centre + half))
 
 
-def kaplan_meier(times: Sequence[float], events: Sequence[bool]) -> tuple[list[float], list[float]]:
+def kaplan_meier(
+    times: Sequence[float] | np.ndarray, events: Sequence[bool] | np.ndarray
+) -> tuple[list[float], list[float]]:
     """Product-limit estimate: (event times, survival just after each). At a tie an event
     comes before a censoring (the usual convention)."""
     t = np.asarray(times, dtype=float)
@@ -119,7 +121,7 @@ def kaplan_meier(times: Sequence[float], events: Sequence[bool]) -> tuple[list[f
     return out_t, out_s
 
 
-def km_median(times: Sequence[float], events: Sequence[bool]) -> float:
+def km_median(times: Sequence[float] | np.ndarray, events: Sequence[bool] | np.ndarray) -> float:
     """Smallest time with survival <= 0.5; inf when the estimate never gets there."""
     for u, s in zip(*kaplan_meier(times, events), strict=True):
         if s <= 0.5 + 1e-12:

@@ -330,11 +330,11 @@ def markdown_summary(
         lines.append(_row(["---"] * (len(keys) + 3)))
         pairs = list(dict.fromkeys((d.config_index, d.baseline_index) for d in head))
         dby = {(d.config_index, d.metric): d for d in head}
-        for c, b in pairs:
-            cells = [describe_difference(dby[(c, k)]) if (c, k) in dby else "-" for k in keys]
-            n = max(dby[(c, k)].stats.n for k in keys if (c, k) in dby)
-            labels = plan.configurations
-            lines.append(_row([labels[c].label, labels[b].label, str(n), *cells]))
+        confs = plan.configurations
+        for ci, bi in pairs:
+            cells = [describe_difference(dby[(ci, k)]) if (ci, k) in dby else "-" for k in keys]
+            n = max(dby[(ci, k)].stats.n for k in keys if (ci, k) in dby)
+            lines.append(_row([confs[ci].label, confs[bi].label, str(n), *cells]))
         lines.append("")
     lines += ["## Every metric", ""]
     lines.append(_row(["configuration", "metric", "n", "mean", "95% CI (t)", "min", "max"]))
@@ -342,10 +342,10 @@ def markdown_summary(
     for s in summaries:
         st = s.stats
         # a time to an event: no t-interval of the runs that reached it (it would hide the rest)
-        ci = "-" if s.event is not None else _interval(st.ci_low, st.ci_high) or "-"
+        interval = "-" if s.event is not None else _interval(st.ci_low, st.ci_high) or "-"
         label = plan.configurations[s.config_index].label
         mean = describe(s) if s.event is not None else fmt(st.mean)
-        row = [label, s.metric, str(st.n), mean, ci, fmt(st.lo), fmt(st.hi)]
+        row = [label, s.metric, str(st.n), mean, interval, fmt(st.lo), fmt(st.hi)]
         lines.append(_row(row))
     failed = [r for r in sorted_records(records) if not r.ok]
     if failed:
