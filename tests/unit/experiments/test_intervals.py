@@ -42,6 +42,7 @@ def test_wilson_bounds_solve_the_score_equation(k: int, n: int) -> None:
     for p in (r.ci_low, r.ci_high):
         assert p is not None
         assert (k / n - p) ** 2 == pytest.approx(Z_975**2 * p * (1 - p) / n, rel=1e-9)
+    assert r.ci_low is not None and r.ci_high is not None
     assert r.ci_low < k / n < r.ci_high
 
 
@@ -81,6 +82,7 @@ def test_failed_runs_count_as_not_reached_and_bootstrap_is_reproducible() -> Non
     a = event_summary(times, 0, 60.0)
     b = event_summary(times, 0, 60.0)
     assert (a.median_ci_low, a.median_ci_high) == (b.median_ci_low, b.median_ci_high)
+    assert a.median is not None and a.median_ci_low is not None and a.median_ci_high is not None
     assert a.median_ci_low <= a.median <= a.median_ci_high
     rows = [{"convergence_time_s": v} for v in times]
     (s,) = summarize_config(0, rows, 8, ["convergence_time_s"], horizon_s=60.0)
