@@ -201,3 +201,28 @@ def test_number_formatting() -> None:
     ]
     assert fmt(None) == "-" and fmt(float("nan")) == "-"
     assert fmt(4.0, 2) == "4.00"
+
+
+def test_censored_cells_and_paired_table(plan: SweepPlan, tmp_path: Path) -> None:
+    from gcs.experiments.sweep import analyse
+    from gcs.experiments.tables import write_paired_csv
+
+    spec = plan.spec.model_copy(update={"baseline": {"flocking.optimizer": "gradient"}})
+    based = plan_sweep(spec)
+    records = _records(based)
+    summaries, diffs = analyse(based, records)
+    by = {(s.config_index, s.metric): s for s in summaries}
+    # gradient: 2 of 3 converged (10 s and 14 s), the third censored at the horizon
+    cell = describe(by[(0, "convergence_time_s")])
+    assert cell.startswith("2/3 [") and "median" in cell
+    # apf: none converged, one run failed: 0 of all 3 runs, the median beyond the horizon
+    assert describe(by[(1, "convergence_time_s")]).startswith("0/3 [0.00, 0.56], median > 5")
+    # paired: apf minus gradient on the 2 seeds where both ran
+    vel = next(d for d in diffs if d.metric == "velocity_mismatch_m_s")
+    assert (vel.config_index, vel.baseline_index, vel.stats.n) == (1, 0, 2)
+    assert vel.stats.mean == pytest.approx(10.0)
+    md = markdown_summary(based, summaries, records, diffs)
+    assert "## Paired differences against the baseline" in md
+    assert "| optimizer=apf | optimizer=gradient | 2 |" in md
+    rows = list(csv.DictReader(write_paired_csv(tmp_path / "p.csv", based, diffs).open()))
+    assert {r["baseline"] for r in rows} == {"optimizer=gradient"}
