@@ -14,6 +14,7 @@ import base64
 import csv
 import html
 import json
+import logging
 import re
 import tempfile
 from collections.abc import Sequence
@@ -21,6 +22,8 @@ from pathlib import Path
 from typing import Any
 
 from gcs.experiments.seeds import split_range
+
+log = logging.getLogger("swarmgcs.report")
 
 FIGURE_TITLES = {
     "comparison.png": "Comparison of the configurations (headline metrics)",
@@ -120,22 +123,34 @@ def _seed_text(manifest: dict[str, Any]) -> str:
     return f"{len(seeds)} seed(s) per configuration from {where}: {shown}"
 
 
-def _run_figures(out_dir: Path, manifest: dict[str, Any], work: Path) -> list[tuple[Path, str]]:
-    """Single-run figures redrawn from each kept run's results.json."""
+def _run_figures(
+    out_dir: Path, manifest: dict[str, Any], work: Path, problems: list[str]
+) -> list[tuple[Path, str]]:
+    """Single-run figures redrawn from each kept run's results.json (runs that cannot be
+    redrawn are listed in problems)."""
     from gcs.config import load_scenario
     from gcs.engines.figures import write_figures
     from gcs.engines.results import read_results
 
     labels = {c["index"]: c["label"] for c in manifest.get("configurations", [])}
+    source = Path(manifest["scenario_path"])
+    if not source.is_file():  # the sweep ran elsewhere: the shipped scenario of that name
+        source = Path(source.stem)
     figures: list[tuple[Path, str]] = []
     for run in manifest.get("runs", []):
         rel = run.get("results")
         if not rel or not (out_dir / rel).is_file():
             continue
-        doc = read_results(out_dir / rel)
-        scenario = load_scenario(manifest["scenario_path"], run.get("overrides", []))
         dest = work / f"c{run['config']:02d}-r{run['run']:03d}"
-        for png in write_figures(dest, scenario, doc["summary"], doc["series"]):
+        try:
+            doc = read_results(out_dir / rel)
+            scenario = load_scenario(source, run.get("overrides", []))
+            pngs = write_figures(dest, scenario, doc["summary"], doc["series"])
+        except Exception as exc:  # a run this code can no longer read: say so, keep the page
+            log.warning("figures of %s not drawn: %s", rel, exc)
+            problems.append(f"{rel}: {type(exc).__name__}: {exc}")
+            continue
+        for png in pngs:
             what = FIGURE_TITLES.get(png.name, png.stem)
             label = labels.get(run["config"], "")
             figures.append((png, f"{what} — {label}, run {run['run']}, seed {run['seed']}"))
@@ -218,8 +233,11 @@ def build_report(out_dir: Path) -> str:
             for n in ("comparison.png", "curves.png")
             if (out_dir / n).is_file()
         ]
-        figures += _run_figures(out_dir, manifest, Path(tmp))
+        problems: list[str] = []
+        figures += _run_figures(out_dir, manifest, Path(tmp), problems)
         body.extend(_figure(p, c) for p, c in figures)
+        if problems:
+            body.append('<p class="warn">Figures not drawn: ' + _esc("; ".join(problems)) + "</p>")
         if not figures:
             body.append("<p>No figures (no successful run kept its results).</p>")
     failed = _failed(out_dir)
