@@ -18,9 +18,9 @@ import sys
 from pathlib import Path
 
 from gcs.apps.common import setup_logging
+from gcs.experiments.markdown import markdown_summary
 from gcs.experiments.plan import plan_sweep
 from gcs.experiments.sweep import resolve_spec, run_sweep
-from gcs.experiments.tables import markdown_summary
 
 
 def _positive_int(text: str) -> int:

@@ -146,7 +146,7 @@ def run_tasks(
         key = f"swarmgcs-run-{token}-c{task.config_index}-r{task.run_index}"
         fut = client.submit(execute_run, task, key=key, pure=False, retries=0)
         futures[fut.key] = (fut, task)
-    records: dict[str, RunRecord] = {}
+    records: dict[object, RunRecord] = {}  # by Dask key (str here, typed wider by Dask)
     try:
         for fut in as_completed([f for f, _ in futures.values()]):
             task = futures[fut.key][1]

@@ -24,9 +24,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from gcs.experiments.markdown import headline_keys
 from gcs.experiments.plan import SweepPlan
 from gcs.experiments.stats import MetricSummary
-from gcs.experiments.tables import headline_keys
 
 MAX_COLS = 3
 

@@ -23,6 +23,7 @@ from typing import Any
 
 from gcs.config import ScenarioError
 from gcs.config.loader import available_scenarios, resolve_scenario_path
+from gcs.experiments.cli_options import parse_vary, with_cli_options
 from gcs.experiments.cluster import (
     ClusterInfo,
     Progress,
@@ -30,6 +31,7 @@ from gcs.experiments.cluster import (
     default_workers,
     run_tasks,
 )
+from gcs.experiments.markdown import write_summary_md
 from gcs.experiments.plan import SweepPlan, baseline_pairs
 from gcs.experiments.provenance import provenance
 from gcs.experiments.seeds import SeedSplit
@@ -40,9 +42,7 @@ from gcs.experiments.spec import (
     format_value,
     is_experiment_file,
     load_experiment,
-    parse_vary,
     spec_from_dict,
-    with_cli_options,
 )
 from gcs.experiments.stats import (
     MetricSummary,
@@ -56,7 +56,6 @@ from gcs.experiments.tables import (
     write_paired_csv,
     write_runs_csv,
     write_summary_csv,
-    write_summary_md,
 )
 from gcs.experiments.worker import RunRecord
 

@@ -8,8 +8,9 @@ from pathlib import Path
 import pytest
 
 from gcs.config import ScenarioError
+from gcs.experiments.cli_options import with_cli_options
 from gcs.experiments.plan import baseline_pairs, expand_grid, plan_sweep
-from gcs.experiments.spec import ExperimentSpec, Level, spec_from_dict, with_cli_options
+from gcs.experiments.spec import ExperimentSpec, Level, spec_from_dict
 from gcs.experiments.sweep import resolve_spec
 
 LOSS = [

@@ -10,6 +10,7 @@ import pytest
 
 from gcs.config import ScenarioError, load_scenario
 from gcs.config.loader import available_scenarios, parse_override
+from gcs.experiments.cli_options import parse_vary, split_top_level, with_cli_options
 from gcs.experiments.plan import (
     baseline_pairs,
     derive_seed,
@@ -22,11 +23,8 @@ from gcs.experiments.spec import (
     EXPERIMENT_DIR,
     available_experiments,
     load_experiment,
-    parse_vary,
     spec_from_dict,
-    split_top_level,
     toml_value,
-    with_cli_options,
 )
 from gcs.experiments.sweep import resolve_spec
 

@@ -10,16 +10,12 @@ from pathlib import Path
 import pytest
 
 from gcs.engines.run import run_direct
+from gcs.experiments.markdown import describe, markdown_summary
 from gcs.experiments.plan import SweepPlan, plan_sweep
 from gcs.experiments.plots import write_comparison_plot
 from gcs.experiments.stats import mean_ci, summarize_sweep
 from gcs.experiments.sweep import resolve_spec
-from gcs.experiments.tables import (
-    describe,
-    markdown_summary,
-    write_runs_csv,
-    write_summary_csv,
-)
+from gcs.experiments.tables import write_runs_csv, write_summary_csv
 from gcs.experiments.worker import RunRecord, describe_error, execute_run
 
 T_975_DF2 = 4.302653  # Student t, two-sided 95%, 2 degrees of freedom
@@ -187,7 +183,7 @@ def test_two_axes_plot_groups_by_the_first_key(tmp_path: Path) -> None:
 
 
 def test_number_formatting() -> None:
-    from gcs.experiments.tables import fmt
+    from gcs.experiments.markdown import fmt
 
     assert [fmt(v) for v in (0.0, 4.0, 12.0, 0.1234, 1.234, 12.34, 123.4, 2.5e-5)] == [
         "0",
