@@ -184,10 +184,17 @@ def _tracks_3d(out: Path, scenario: Scenario, pos: np.ndarray) -> Path:
     assert scenario.world is not None
     fig = plt.figure(figsize=(9, 7))
     ax = fig.add_subplot(projection="3d")
+    ceiling = 1.2 * float(np.max(-pos[:, :, 2])) if pos.size else 1000.0
     for z in scenario.world.threats:
+        # a prism: a mountain up to its height, a no-fly zone or bad weather to the ceiling
         poly = np.asarray(z.polygon_ne_m, dtype=float) / 1000.0
         loop = np.vstack([poly, poly[:1]])
-        ax.plot(loop[:, 1], loop[:, 0], 0.0, color=THREAT_COLOURS[z.kind], lw=1.0)
+        top = z.height_m if z.kind == "mountain" else ceiling
+        colour = THREAT_COLOURS[z.kind]
+        for h in (0.0, top):
+            ax.plot(loop[:, 1], loop[:, 0], h, color=colour, lw=1.0)
+        for n, e in poly:
+            ax.plot([e, e], [n, n], [0.0, top], color=colour, lw=0.6, alpha=0.6)
     for j in range(pos.shape[1]):
         ax.plot(
             pos[:, j, 1] / 1000, pos[:, j, 0] / 1000, -pos[:, j, 2], lw=0.8, label=f"UAV {j + 1}"
