@@ -149,7 +149,8 @@ def write_comparison_plot(
         )
     fig.suptitle(
         f"{plan.spec.name}: mean ± 95% t-interval over {plan.spec.runs} {plan.split} seed(s), "
-        "dots = runs",
+        "dots = runs; times to an event: Kaplan-Meier median over every run, bootstrap "
+        "interval, hatched = not reached by half (> T)",
         fontsize=10,
     )
     header_in = 0.45 if legend else 0.3  # suptitle, then the legend in one row
