@@ -93,8 +93,9 @@ def describe_difference(d: PairedDifference) -> str:
     st = d.stats
     if st.mean is None:
         return "-"
-    dec = _decimals(max(abs(st.mean), st.half_width or 0.0)) if st.mean else 2
-    text = f"{st.mean:+.{dec if dec is not None else 3}f}"
+    scale = max(abs(st.mean), st.half_width or 0.0)
+    dec = _decimals(scale) if scale else 2
+    text = f"{st.mean:+.3g}" if dec is None else f"{st.mean:+.{dec}f}"
     if st.ci_low is not None:
         text += f" {_interval(st.ci_low, st.ci_high, dec)}"
     if d.n_censored:
