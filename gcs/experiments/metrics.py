@@ -131,6 +131,11 @@ def run_metrics(
     for key in EXTRA_KEYS:
         if extra and key in extra and not isinstance(extra[key], (Mapping, list, tuple)):
             row[key] = scalar(extra[key])
+    link = extra.get("mavlink") if extra else None
+    if isinstance(link, Mapping) and isinstance(link.get("events"), list):
+        # a vehicle declared lost (heartbeat timeout) in a MAVLink run: on a machine too busy
+        # for the time scale this is where it shows, so every table carries the count
+        row["link_lost_events"] = sum(1 for e in link["events"] if e.get("kind") == "lost")
     return row
 
 
