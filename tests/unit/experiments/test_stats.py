@@ -161,3 +161,9 @@ def test_check_metrics_refuses_typos() -> None:
         check_metrics(["convergence_tme_s"], "flocking")
     with pytest.raises(ValueError, match="not a search summary key"):
         check_metrics(["convergence_time_s"], "search")
+
+
+def test_mavlink_runs_count_lost_vehicles() -> None:
+    extra = {"mavlink": {"events": [{"kind": "lost"}, {"kind": "found"}, {"kind": "lost"}]}}
+    assert run_metrics({"targets_found": 3}, extra)["link_lost_events"] == 2
+    assert "link_lost_events" not in run_metrics({"targets_found": 3}, {})
