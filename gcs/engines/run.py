@@ -154,5 +154,3 @@ async def _watch(rt: GcsRuntime, mission_id: str, duration_s: float) -> None:
     if bar is not None:
         bar.close()
     await rt.missions.wait(mission_id)
-
-
