@@ -62,6 +62,17 @@ def _curves(
     return _save(fig, out / name)
 
 
+def _rectangular(samples: list[Any], dim: int) -> np.ndarray:
+    """(T, N, dim) from per-sample vehicle lists; over MAVLink a sample can hold fewer vehicles
+    (one lost for a while): missing rows are NaN, so the plot shows a gap, not a crash."""
+    rows = [np.asarray(s, dtype=float).reshape(-1, dim) for s in samples]
+    n = max((len(r) for r in rows), default=0)
+    out = np.full((len(rows), n, dim), np.nan)
+    for k, r in enumerate(rows):
+        out[k, : len(r)] = r
+    return out
+
+
 def _ne(ax: plt.Axes, title: str) -> None:
     ax.set_title(title, fontsize=10)
     ax.set_xlabel("east (m)")
@@ -77,9 +88,9 @@ def _flocking(
     tracks = series.get("tracks") or {}
     t = np.asarray(tracks.get("t_s", []), dtype=float)
     if len(t):
-        ugv = np.asarray(tracks["ugv_pos_ne_m"], dtype=float)  # (T, N, 2)
+        ugv = _rectangular(tracks["ugv_pos_ne_m"], 2)  # (T, N, 2)
         lead = np.asarray(tracks["leader_pos_ne_m"], dtype=float)  # (T, 2)
-        uav = np.asarray(tracks.get("uav_pos_ned_m", []), dtype=float)  # (T, M, 3)
+        uav = _rectangular(tracks.get("uav_pos_ned_m", []), 3)  # (T, M, 3)
         has_uav = uav.ndim == 3 and uav.shape[1] > 0
         fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(18, 6))
         for i in range(ugv.shape[1]):
@@ -89,7 +100,7 @@ def _flocking(
         ax1.plot(lead[0, 1], lead[0, 0], "ks", ms=5)
         _ne(ax1, "(a) UGVs following the virtual leader")
         ax1.legend(loc="best", fontsize=8)
-        centre = ugv.mean(axis=1)
+        centre = np.nanmean(ugv, axis=1)
         if has_uav:
             for j in range(uav.shape[1]):
                 ax2.plot(uav[:, j, 1], uav[:, j, 0], lw=0.8, label=f"UAV {j + 1}")
@@ -238,7 +249,7 @@ def _search(
             )
         )
     tracks = series.get("tracks") or {}
-    pos = np.asarray(tracks.get("uav_pos_ned_m", []), dtype=float)
+    pos = _rectangular(tracks.get("uav_pos_ned_m", []), 3)
     if pos.ndim == 3 and pos.shape[1]:
         for j in range(pos.shape[1]):
             ax.plot(pos[:, j, 1] / 1000, pos[:, j, 0] / 1000, lw=0.8, label=f"UAV {j + 1}")

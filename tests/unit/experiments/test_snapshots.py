@@ -34,3 +34,12 @@ def test_snapshots_are_taken_once_at_the_first_sample_due() -> None:
     assert snaps.pending == [100.0]  # past the end: never taken, never invented
     with pytest.raises(ValueError, match=">= 0"):
         MapSnapshots([-1.0])
+
+
+def test_ragged_track_samples_become_nan_padded_arrays() -> None:
+    from gcs.engines.figures import _rectangular
+
+    out = _rectangular([[[0.0, 1.0], [2.0, 3.0]], [[4.0, 5.0]]], 2)
+    assert out.shape == (2, 2, 2)
+    assert out[1, 0].tolist() == [4.0, 5.0] and np.isnan(out[1, 1]).all()
+    assert _rectangular([], 3).shape == (0, 0, 3)
