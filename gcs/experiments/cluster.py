@@ -49,9 +49,18 @@ def default_workers() -> int:
 
 @contextlib.contextmanager
 def dask_client(
-    scheduler: str | None = None, n_workers: int | None = None, dashboard: bool = False
+    scheduler: str | None = None,
+    n_workers: int | None = None,
+    dashboard: bool = False,
+    children: bool = False,
 ) -> Iterator[tuple[Client, ClusterInfo]]:
-    """A connected Client and what it is connected to; a local cluster is closed after."""
+    """A connected Client and what it is connected to; a local cluster is closed after.
+
+    children: the runs start processes of their own (a MAVLink run's planner process), which
+    a daemonic worker process may not: the LocalCluster's workers are then not daemons (a
+    remote cluster's workers need the same, `distributed.worker.daemon: false`).
+    """
+    import dask
     from dask.distributed import Client, LocalCluster
 
     # distributed logs every connection at INFO; keep it to warnings unless debugging.
@@ -67,13 +76,17 @@ def dask_client(
             yield client, ClusterInfo(scheduler, "remote", len(info.get("workers", {})), dash)
             return
         workers = n_workers or default_workers()
+        if children:
+            stack.enter_context(dask.config.set({"distributed.worker.daemon": False}))
         cluster = stack.enter_context(
             LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
-                dashboard_address="127.0.0.1:0" if dashboard else None,
+                # the scheduler's HTTP server starts even without the dashboard (on :8787, every
+                # interface, by default): keep it on a free loopback port either way
+                dashboard_address="127.0.0.1:0",
                 silence_logs=logging.ERROR,
             )
         )
@@ -133,7 +146,7 @@ def run_tasks(
         key = f"swarmgcs-run-{token}-c{task.config_index}-r{task.run_index}"
         fut = client.submit(execute_run, task, key=key, pure=False, retries=0)
         futures[fut.key] = (fut, task)
-    records: dict[str, RunRecord] = {}
+    records: dict[object, RunRecord] = {}  # by Dask key (str here, typed wider by Dask)
     try:
         for fut in as_completed([f for f, _ in futures.values()]):
             task = futures[fut.key][1]

@@ -116,7 +116,8 @@ def test_same_command_on_another_cluster_gives_the_same_runs(
 
 
 def test_a_failing_run_is_recorded_and_the_sweep_finishes(scheduler: str, tmp_path: Path) -> None:
-    # radius 1 m cannot hold the UGVs 6 m apart: that configuration's run raises on the worker
+    # a flocking mission with no UGVs validates but cannot fly: that configuration's run raises
+    # on the worker (an impossible spawn no longer gets that far: the scenario model refuses it)
     code = main(
         [
             "experiment",
@@ -124,11 +125,9 @@ def test_a_failing_run_is_recorded_and_the_sweep_finishes(scheduler: str, tmp_pa
             "--runs",
             "1",
             "--vary",
-            "ugv.spawn.radius_m=40.0,1.0",
+            "ugv.count=3,0",
             "--set",
             "duration_s=4",
-            "--set",
-            "ugv.count=3",
             "--scheduler",
             scheduler,
             "--out",
@@ -139,17 +138,15 @@ def test_a_failing_run_is_recorded_and_the_sweep_finishes(scheduler: str, tmp_pa
     assert code == 1  # written, but some runs failed
     ok, bad = _rows(tmp_path / "runs.csv")
     assert ok["status"] == "ok" and ok["error"] == "" and ok["velocity_mismatch_m_s"] != ""
-    assert bad["status"] == "error" and bad["ugv.spawn.radius_m"] == "1.0"
-    failing = load_scenario(
-        "heterogeneous", ["duration_s=4", "ugv.count=3", "ugv.spawn.radius_m=1.0"]
-    )
+    assert bad["status"] == "error" and bad["ugv.count"] == "0"
+    failing = load_scenario("heterogeneous", ["duration_s=4", "ugv.count=0"])
     with pytest.raises(ValueError) as raised:
         run_direct(failing.model_copy(update={"seed": int(bad["seed"])}))
     assert bad["error"] == describe_error(raised.value)  # the engine's own exception text
     assert bad["velocity_mismatch_m_s"] == ""
     summary = {(r["config"], r["metric"]): r for r in _rows(tmp_path / "summary.csv")}
-    assert summary[("radius_m=1.0", "velocity_mismatch_m_s")]["n_failed"] == "1"
-    assert summary[("radius_m=1.0", "velocity_mismatch_m_s")]["n"] == "0"
+    assert summary[("count=0", "velocity_mismatch_m_s")]["n_failed"] == "1"
+    assert summary[("count=0", "velocity_mismatch_m_s")]["n"] == "0"
     assert "## Failed runs (1)" in (tmp_path / "summary.md").read_text(encoding="utf-8")
     assert not (tmp_path / "comparison.png").exists()
 

@@ -10,16 +10,12 @@ from pathlib import Path
 import pytest
 
 from gcs.engines.run import run_direct
+from gcs.experiments.markdown import describe, markdown_summary
 from gcs.experiments.plan import SweepPlan, plan_sweep
 from gcs.experiments.plots import write_comparison_plot
 from gcs.experiments.stats import mean_ci, summarize_sweep
 from gcs.experiments.sweep import resolve_spec
-from gcs.experiments.tables import (
-    describe,
-    markdown_summary,
-    write_runs_csv,
-    write_summary_csv,
-)
+from gcs.experiments.tables import write_runs_csv, write_summary_csv
 from gcs.experiments.worker import RunRecord, describe_error, execute_run
 
 T_975_DF2 = 4.302653  # Student t, two-sided 95%, 2 degrees of freedom
@@ -68,6 +64,7 @@ def test_runs_csv_sorted_with_config_seed_metrics_and_error(
         "flocking.optimizer",
         "run",
         "seed",
+        "split",
         "status",
         "convergence_time_s",
         "velocity_mismatch_m_s",
@@ -80,6 +77,7 @@ def test_runs_csv_sorted_with_config_seed_metrics_and_error(
     ]
     assert [int(r["seed"]) for r in rows] == plan.seeds * 2
     assert rows[0]["config"] == "optimizer=gradient"
+    assert {r["split"] for r in rows} == {"tuning"}
     assert rows[1]["convergence_time_s"] == ""  # not reached -> empty cell
     assert float(rows[2]["velocity_mismatch_m_s"]) == 3.0
     assert rows[5]["status"] == "error" and rows[5]["error"].startswith("ValueError: boom")
@@ -125,7 +123,8 @@ def test_markdown_table_cells(plan: SweepPlan) -> None:
     assert "| configuration | runs ok | convergence_time_s |" in md
     assert "| optimizer=apf | 2/3 |" in md
     assert "## Failed runs (1)" in md and "ValueError: boom" in md
-    assert "base seed 1" in md and "`duration_s=5.0`" in md
+    assert "3 tuning seed(s) 1000-1002" in md and "`duration_s=5.0`" in md
+    assert "Not evaluation seeds" in md
 
 
 def test_comparison_plot_is_a_png(plan: SweepPlan, tmp_path: Path) -> None:
@@ -183,7 +182,7 @@ def test_two_axes_plot_groups_by_the_first_key(tmp_path: Path) -> None:
 
 
 def test_number_formatting() -> None:
-    from gcs.experiments.tables import fmt
+    from gcs.experiments.markdown import fmt
 
     assert [fmt(v) for v in (0.0, 4.0, 12.0, 0.1234, 1.234, 12.34, 123.4, 2.5e-5)] == [
         "0",
@@ -197,3 +196,28 @@ def test_number_formatting() -> None:
     ]
     assert fmt(None) == "-" and fmt(float("nan")) == "-"
     assert fmt(4.0, 2) == "4.00"
+
+
+def test_censored_cells_and_paired_table(plan: SweepPlan, tmp_path: Path) -> None:
+    from gcs.experiments.sweep import analyse
+    from gcs.experiments.tables import write_paired_csv
+
+    spec = plan.spec.model_copy(update={"baseline": {"flocking.optimizer": "gradient"}})
+    based = plan_sweep(spec)
+    records = _records(based)
+    summaries, diffs = analyse(based, records)
+    by = {(s.config_index, s.metric): s for s in summaries}
+    # gradient: 2 of 3 converged (10 s and 14 s), the third censored at the horizon
+    cell = describe(by[(0, "convergence_time_s")])
+    assert cell.startswith("2/3 [") and "median" in cell
+    # apf: none converged, one run failed: 0 of all 3 runs, the median beyond the horizon
+    assert describe(by[(1, "convergence_time_s")]).startswith("0/3 [0.00, 0.56], median > 5")
+    # paired: apf minus gradient on the 2 seeds where both ran
+    vel = next(d for d in diffs if d.metric == "velocity_mismatch_m_s")
+    assert (vel.config_index, vel.baseline_index, vel.stats.n) == (1, 0, 2)
+    assert vel.stats.mean == pytest.approx(10.0)
+    md = markdown_summary(based, summaries, records, diffs)
+    assert "## Paired differences against the baseline" in md
+    assert "| optimizer=apf | optimizer=gradient | 2 |" in md
+    rows = list(csv.DictReader(write_paired_csv(tmp_path / "p.csv", based, diffs).open()))
+    assert {r["baseline"] for r in rows} == {"optimizer=gradient"}
