@@ -177,6 +177,12 @@ class FlockingConfig(StrictModel):
     barrier_weight: float = Field(10000.0, ge=0.0)
     pair_margin_m: float = Field(10.0, ge=0.0)
     assumed_downlink_delay_s: float | None = Field(None, ge=0.0)
+    # Equal-compute comparisons of the optimizers: at most this many cost evaluations per
+    # control step (None: each optimizer's own iteration counts). A value-and-gradient
+    # evaluation counts as `gradient_evaluation_cost` value evaluations (1: under the
+    # compiled cost kernel the gradient comes at about the price of the value).
+    evaluation_budget: int | None = Field(None, ge=10)
+    gradient_evaluation_cost: float = Field(1.0, gt=0.0)
     pso: PsoConfig = PsoConfig()
     gradient: GradientConfig = GradientConfig()
     memetic: MemeticConfig = MemeticConfig()

@@ -106,12 +106,14 @@ class RhcPlanner:
         if x0.shape != shape:
             raise ValueError(f"warm_start must be {shape}, got {x0.shape}")
         x0 = np.clip(x0, -self.accel_max_m_s2, self.accel_max_m_s2)
+        budget = self.cfg.evaluation_budget
         if self.optimizer == "pso":
-            acc, val = self._pso(cost)
+            acc, val = self._pso(cost, budget)
         elif self.optimizer == "gradient":
-            acc, val = self._gradient(cost, x0, self.cfg.gradient.max_iterations)
+            fev = None if budget is None else self._gradient_fev(budget)
+            acc, val = self._gradient(cost, x0, self.cfg.gradient.max_iterations, fev)
         else:
-            acc, val = self._memetic(cost, x0)
+            acc, val = self._memetic(cost, x0, budget)
         return PlanResult(acc.reshape(shape), float(val), cost.evaluations, self.optimizer)
 
     def _bounds(self, cost: HorizonCost) -> tuple[Array, Array]:
@@ -119,15 +121,34 @@ class RhcPlanner:
         a = self.accel_max_m_s2
         return np.full(dim, -a), np.full(dim, a)
 
-    def _pso(self, cost: HorizonCost) -> tuple[Array, float]:
+    def _gradient_fev(self, budget: float) -> int:
+        """Value-and-gradient evaluations a budget of value evaluations buys (at least 2)."""
+        return max(2, int(budget / self.cfg.gradient_evaluation_cost))
+
+    @staticmethod
+    def _pso_iterations(budget: float, particles: int) -> int:
+        """PSO iterations a budget buys: the initial swarm, then one swarm per iteration."""
+        return max(0, int(budget // particles) - 1)
+
+    def _pso(self, cost: HorizonCost, budget: int | None = None) -> tuple[Array, float]:
         lo, hi = self._bounds(cost)
         shape = cost.shape
+        iterations = None
+        if budget is not None:
+            iterations = self._pso_iterations(budget, self.cfg.pso.particles)
         res = pso_minimize(
-            lambda x: cost.value(x.reshape(-1, *shape)), lo, hi, self.cfg.pso, self.rng
+            lambda x: cost.value(x.reshape(-1, *shape)),
+            lo,
+            hi,
+            self.cfg.pso,
+            self.rng,
+            iterations=iterations,
         )
         return res.x, res.value
 
-    def _gradient(self, cost: HorizonCost, x0: Array, max_iter: int) -> tuple[Array, float]:
+    def _gradient(
+        self, cost: HorizonCost, x0: Array, max_iter: int, max_fev: int | None = None
+    ) -> tuple[Array, float]:
         shape = cost.shape
         lo, hi = self._bounds(cost)
 
@@ -136,15 +157,30 @@ class RhcPlanner:
             return float(f), g.ravel()
 
         res = minimize_box(
-            fun, x0.ravel(), lo, hi, max_iter=max_iter, ftol=self.cfg.gradient.tolerance
+            fun,
+            x0.ravel(),
+            lo,
+            hi,
+            max_iter=max_iter if max_fev is None else max(max_iter, max_fev),
+            ftol=self.cfg.gradient.tolerance,
+            max_fev=max_fev,
         )
         return res.x, res.fun
 
-    def _memetic(self, cost: HorizonCost, x0: Array) -> tuple[Array, float]:
+    def _memetic(
+        self, cost: HorizonCost, x0: Array, budget: int | None = None
+    ) -> tuple[Array, float]:
+        """Gradient solution, a PSO seeded around it, the best polished. Under a budget the
+        three stages get 40 %, 40 % and 20 % of it."""
         mcfg = self.cfg.memetic
         shape = cost.shape
         lo, hi = self._bounds(cost)
-        x_grad, f_grad = self._gradient(cost, x0, self.cfg.gradient.max_iterations)
+        grad_fev = pso_iter = polish_fev = None
+        if budget is not None:
+            grad_fev = self._gradient_fev(0.4 * budget)
+            pso_iter = self._pso_iterations(0.4 * budget, mcfg.particles)
+            polish_fev = self._gradient_fev(0.2 * budget)
+        x_grad, f_grad = self._gradient(cost, x0, self.cfg.gradient.max_iterations, grad_fev)
         spread = mcfg.spread * self.accel_max_m_s2
         scatter = x_grad + self.rng.normal(0.0, spread, size=(mcfg.particles - 2, x_grad.size))
         seeds = np.vstack([x0.ravel(), x_grad, scatter])
@@ -156,11 +192,11 @@ class RhcPlanner:
             self.rng,
             init=seeds,
             particles=mcfg.particles,
-            iterations=mcfg.iterations,
+            iterations=mcfg.iterations if pso_iter is None else pso_iter,
         )
         best, f_best = (res.x, res.value) if res.value < f_grad else (x_grad, f_grad)
-        if mcfg.polish_iterations > 0:
-            polished, f_pol = self._gradient(cost, best, mcfg.polish_iterations)
+        if mcfg.polish_iterations > 0 or polish_fev is not None:
+            polished, f_pol = self._gradient(cost, best, mcfg.polish_iterations, polish_fev)
             if f_pol <= f_best:
                 best, f_best = polished, f_pol
         return best, f_best

@@ -55,8 +55,10 @@ def minimize_box(
     gtol: float = 1e-6,
     memory: int = 8,
     max_backtracks: int = 20,
+    max_fev: int | None = None,
 ) -> BoxResult:
-    """Minimize fun over lower <= x <= upper from x0 (clipped into the box)."""
+    """Minimize fun over lower <= x <= upper from x0 (clipped into the box); `max_fev` caps
+    the evaluations of fun (an equal-compute budget)."""
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
     x = np.clip(np.asarray(x0, dtype=float).ravel(), lower, upper)
@@ -68,6 +70,10 @@ def minimize_box(
     message = "max_iter"
     nit = 0
     for nit in range(1, max_iter + 1):
+        if max_fev is not None and nfev >= max_fev:
+            message = "max_fev"
+            nit -= 1
+            break
         d, pg_max, slope = _direction(x, g, lower, upper, s_hist, y_hist, stored)
         if pg_max <= gtol:
             message = "gtol"
@@ -85,6 +91,8 @@ def minimize_box(
             nfev += 1
             if f_new <= f + 1e-4 * float(g @ (x_new - x)) and f_new <= f:
                 accepted = True
+                break
+            if max_fev is not None and nfev >= max_fev:
                 break
             step *= 0.5
         if not accepted:

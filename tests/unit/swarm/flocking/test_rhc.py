@@ -144,3 +144,29 @@ def test_warm_start_shape_is_checked_and_shift_plan() -> None:
     np.testing.assert_array_equal(shifted[2], acc[2])
     with pytest.raises(ValueError, match="optimizer"):
         RhcPlanner(FlockingConfig(), 10.0, 40.0, seed=0, optimizer="nope")
+
+
+@pytest.mark.parametrize("budget", [60, 200, 1600])
+def test_every_optimizer_keeps_an_evaluation_budget(budget: int) -> None:
+    """Equal compute: under flocking.evaluation_budget each optimizer spends at most that many
+    cost evaluations on a control step, and a larger budget never ends at a worse cost."""
+    cfg = FlockingConfig(evaluation_budget=budget)
+    pos, vel = _flock(8, 2)
+    for name in ("pso", "gradient", "memetic"):
+        res = RhcPlanner(cfg, 10.0, 40.0, seed=0, optimizer=name).plan(pos, vel, _moving_leader)
+        assert res.evaluations <= budget, (name, res.evaluations)
+        assert res.evaluations >= 0.5 * budget or name == "gradient"  # gradient may converge
+    lo = RhcPlanner(FlockingConfig(evaluation_budget=40), 10.0, 40.0, seed=0, optimizer="gradient")
+    hi = RhcPlanner(FlockingConfig(evaluation_budget=400), 10.0, 40.0, seed=0, optimizer="gradient")
+    assert hi.plan(pos, vel, _moving_leader).cost <= lo.plan(pos, vel, _moving_leader).cost + 1e-9
+
+
+def test_box_optimizer_stops_at_its_evaluation_cap() -> None:
+    calls = []
+
+    def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
+        calls.append(1)
+        return float(np.sum((x - 3.0) ** 2)), 2.0 * (x - 3.0)
+
+    res = minimize_box(fun, np.zeros(4), np.full(4, -10.0), np.full(4, 10.0), max_fev=3)
+    assert res.nfev == len(calls) <= 3 and res.message == "max_fev"
